@@ -1,0 +1,96 @@
+"""Initial states: the rolling equilibrium at t = 0 (default start) and the static solve.
+
+The model has no contact damping, so a run that starts away from equilibrium rings for ever at
+the contact frequencies (~100 kHz).  ``equilibrium_state`` sets the pure-rolling speeds (Eqs 31,
+33) and solves for the displacements that make every acceleration vanish at t = 0, with the
+centrifugal force, gravity and the load at t = 0 (docs/model.md (f)).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from . import kernels as K
+from .params import Params
+
+_LENGTH = 1e-9  # unknowns are solved in nanometres
+
+
+class EquilibriumError(RuntimeError):
+    """The equilibrium solve did not converge."""
+
+
+def _radial_unknowns(Z: int) -> np.ndarray:
+    """Indices in y of the unknowns d_j, x_i, y_i, x_o, y_o."""
+    return np.r_[np.arange(2 * Z, 3 * Z), 3 * Z + np.array([0, 1, 3, 4])]
+
+
+def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0) -> np.ndarray:
+    """Solve d_j, x_i, y_i, x_o, y_o so that their accelerations vanish at t (others fixed)."""
+    Z = params.Z
+    nq = 3 * Z + 5
+    p = params.to_array()
+    idx = _radial_unknowns(Z)
+    masses = np.r_[np.full(Z, params.m), [params.m_in] * 2, [params.m_out] * 2]
+    work = y.copy()
+    dydt = np.empty_like(y)
+
+    def residual(z: np.ndarray) -> np.ndarray:
+        work[idx] = z * _LENGTH
+        K.rhs(t, work, p, dydt)
+        return dydt[nq + idx] * masses  # forces [N]
+
+    F_m = params.m * params.r_m * params.cage_pure**2  # Eq. 6 at pure rolling
+    z0 = np.zeros(idx.size)
+    z0[:Z] = (max(F_m, 1e-12) / params.k_o) ** 0.9 / _LENGTH
+    force_scale = max(abs(params.load), params.m * params.gravity * params.g0, F_m, 1e-3)
+    if params.ring_gravity:
+        force_scale = max(force_scale, (params.m_in + params.m_out) * params.gravity * params.g0)
+    sol = least_squares(residual, z0, method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
+                        max_nfev=20000)
+    r = residual(sol.x)
+    if not np.all(np.isfinite(r)) or np.max(np.abs(r)) > 1e-8 * force_scale:
+        raise EquilibriumError(
+            f"equilibrium solve did not converge: largest force residual {np.max(np.abs(r)):.3g} N "
+            f"({sol.message})")
+    work[idx] = sol.x * _LENGTH
+    return work
+
+
+def equilibrium_state(params: Params) -> np.ndarray:
+    """State at t = 0: pure rolling speeds, pocket offsets and displacements in equilibrium."""
+    Z = params.Z
+    nq = 3 * Z + 5
+    y = np.zeros(2 * nq)
+    y[nq:nq + Z] = params.spin_pure  # Eq. 31
+    y[nq + Z:nq + 2 * Z] = params.cage_pure  # Eq. 33, the rollers move with the cage
+    y[nq + 3 * Z + 2] = params.cage_pure
+    # Eq. 2 at pure rolling (no traction): k_c r_m (w_j - phi_c) = -m g cos(beta_j)
+    g = params.gravity * params.g0
+    base = 2 * math.pi * np.arange(Z) / Z
+    y[Z:2 * Z] = -params.m * g * np.cos(base) / (params.k_c * params.r_m)
+    return _solve_displacements(params, y)
+
+
+def zero_state(params: Params) -> np.ndarray:
+    """The naive start: zero displacements, pure rolling speeds (rings for ever, see (f))."""
+    Z = params.Z
+    nq = 3 * Z + 5
+    y = np.zeros(2 * nq)
+    y[nq:nq + Z] = params.spin_pure
+    y[nq + Z:nq + 2 * Z] = params.cage_pure
+    y[nq + 3 * Z + 2] = params.cage_pure
+    return y
+
+
+def static_state(params: Params) -> np.ndarray:
+    """Static equilibrium under the constant radial load F_a: no rotation, no motion.
+
+    Rollers outside the load zone carry no force and sit anywhere in their gap; the solver
+    leaves them where it finds a zero residual."""
+    still = params.replace(speed=0.0, load_mode="constant")
+    y = np.zeros(2 * (3 * params.Z + 5))
+    return _solve_displacements(still, y)

@@ -1,0 +1,195 @@
+"""All hot kernels of the bearing-pedestal model (Eqs 1-29 of the paper), jitted with Numba.
+
+State layout, for Z rollers (nq = 3 Z + 5 coordinates, then their nq velocities)::
+
+    q[0:Z]      eta_j    roller spin angle [rad] (Eq 1)
+    q[Z:2Z]     w_j      roller revolution angle from its own pocket [rad] (Eqs 2, 5, 8, 11)
+    q[2Z:3Z]    d_j      roller radial displacement [m] (Eq 3)
+    q[3Z+0..1]  x_i, y_i inner ring [m] (Eq 25)
+    q[3Z+2]     phi_c    cage angle [rad] (Eq 27)
+    q[3Z+3..4]  x_o, y_o outer ring and pedestal [m] (Eq 28)
+    y = [q, dq/dt]
+
+Every kernel takes the flat parameter vector built by ``Params.to_array`` (indices ``P_*``).
+The RHS signature ``rhs(t, y, p, dydt)`` is the one the integrators accept for any problem.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .integrators import RHS_SIG
+
+# ---------------------------------------------------------------- parameter vector layout
+P_Z, P_RR, P_RM, P_RI, P_RO, P_M, P_JR = 0, 1, 2, 3, 4, 5, 6
+P_MUC, P_KC, P_KI, P_KO, P_IC, P_K, P_C = 7, 8, 9, 10, 11, 12, 13
+P_MIN, P_MOUT, P_G, P_MUMAX, P_VSAT, P_OMEGA, P_FA = 14, 15, 16, 17, 18, 19, 20
+P_LOAD_SINE, P_RING_G, P_BETA_PAPER, P_POCKET_ABS, P_FSIGN, P_OUTER_REL, P_SLIP_ROLLER = (
+    21, 22, 23, 24, 25, 26, 27)
+N_PARAMS = 28
+
+EXP = 10.0 / 9.0  # Hertz line-contact load exponent, Eqs 16 and 22
+
+#: Number of per-roller force outputs of ``roller_forces``
+N_ROLLER_FORCES = 6  # P_i, P_o, F_i, F_o, P_fc, P_rc
+
+
+def layout(Z: int) -> dict[str, slice | int]:
+    """Index of each state group in y (positions; add nq for the velocity)."""
+    return {
+        "eta": slice(0, Z), "w": slice(Z, 2 * Z), "d": slice(2 * Z, 3 * Z),
+        "x_i": 3 * Z, "y_i": 3 * Z + 1, "phi_c": 3 * Z + 2, "x_o": 3 * Z + 3, "y_o": 3 * Z + 4,
+        "nq": 3 * Z + 5,
+    }
+
+
+def state_names(Z: int) -> list[str]:
+    """A readable name for every state component (for error messages)."""
+    q = ([f"eta[{j + 1}]" for j in range(Z)] + [f"w[{j + 1}]" for j in range(Z)]
+         + [f"d[{j + 1}]" for j in range(Z)] + ["x_i", "y_i", "phi_c", "x_o", "y_o"])
+    return q + ["d/dt " + name for name in q]
+
+
+@njit(cache=True, inline="always")
+def _traction(dv, P, mu_max, v_sat, fsign):
+    """Raceway traction force on the roller along the slip direction.
+
+    Eqs 13/19 with the coefficient of Eqs 15/21: mu = mu_max |dv|/v_sat below v_sat (the
+    paper's 0.04 |dv| with 0.002 and 0.05), mu_max above.  ``fsign`` = +1 drives the slip to zero
+    (docs/model.md (c)); -1 is the sign as printed.
+    """
+    adv = abs(dv)
+    mu = mu_max * adv / v_sat if adv < v_sat else mu_max  # Eqs 15, 21
+    if dv > 0.0:
+        return fsign * mu * P
+    elif dv < 0.0:
+        return -fsign * mu * P
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _hertz(k, gap):
+    """Eqs 16-17 / 22-23: P = k Gamma^(10/9) H(Gamma)."""
+    return k * gap**EXP if gap > 0.0 else 0.0
+
+
+@njit(cache=True, inline="always")
+def _roller(j, t, y, p, Z, nq):
+    """Angle, its cosine and sine, and the six forces on roller j (0-based)."""
+    base = 2.0 * math.pi * j / Z
+    w = y[Z + j]
+    w_dot = y[nq + Z + j]
+    if p[P_BETA_PAPER] != 0.0:
+        beta = base + w_dot * t  # Eq. 5 as printed: current speed times t
+    else:
+        beta = base + w  # Eq. 5 with the integrated revolution angle
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    d = y[2 * Z + j]
+    x_i = y[3 * Z]
+    y_i = y[3 * Z + 1]
+    phi_c = y[3 * Z + 2]
+    x_o = y[3 * Z + 3]
+    y_o = y[3 * Z + 4]
+    # Eq. 18 and Eqs 16-17
+    P_i = _hertz(p[P_KI], x_i * cb + y_i * sb - d)
+    # Eq. 24 (paper: Gamma_o = d_j) or relative to the outer ring; Eqs 22-23
+    gap_o = d - p[P_OUTER_REL] * (x_o * cb + y_o * sb)
+    P_o = _hertz(p[P_KO], gap_o)
+    # Eqs 8-9 and 11-12, the angle measured from the roller's own pocket (or, as printed, absolute)
+    rel = w - phi_c + p[P_POCKET_ABS] * base
+    P_fc = p[P_KC] * p[P_RM] * rel if rel > 0.0 else 0.0
+    P_rc = -p[P_KC] * p[P_RM] * rel if rel < 0.0 else 0.0
+    # Eqs 14 and 20, with the roller's own revolution speed or, as printed, the cage speed
+    rev = w_dot if p[P_SLIP_ROLLER] != 0.0 else y[nq + 3 * Z + 2]
+    eta_dot = y[nq + j]
+    dv_i = p[P_OMEGA] * p[P_RI] - eta_dot * p[P_RR] - rev * p[P_RI]  # Eq. 14
+    dv_o = rev * p[P_RO] - eta_dot * p[P_RR]  # Eq. 20
+    F_i = _traction(dv_i, P_i, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 13, 15
+    F_o = _traction(dv_o, P_o, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 19, 21
+    return cb, sb, P_i, P_o, F_i, F_o, P_fc, P_rc
+
+
+@njit(cache=True, inline="always")
+def load_force(t, p):
+    """Eq. 26, F = F_a sin(2 pi n/60 t); or the constant F_a."""
+    if p[P_LOAD_SINE] != 0.0:
+        return p[P_FA] * math.sin(p[P_OMEGA] * t)
+    return p[P_FA]
+
+
+@njit(RHS_SIG, cache=True)
+def rhs(t, y, p, dydt):
+    """dy/dt of the bearing-pedestal system, Eq. 29, written into ``dydt`` (no allocation)."""
+    Z = int(p[P_Z])
+    nq = 3 * Z + 5
+    m = p[P_M]
+    r_r = p[P_RR]
+    r_m = p[P_RM]
+    mu_c = p[P_MUC]
+    g = p[P_G]
+    for i in range(nq):
+        dydt[i] = y[nq + i]
+    sum_xi = 0.0
+    sum_yi = 0.0
+    sum_c = 0.0
+    sum_xo = 0.0
+    sum_yo = 0.0
+    for j in range(Z):
+        cb, sb, P_i, P_o, F_i, F_o, P_fc, P_rc = _roller(j, t, y, p, Z, nq)
+        F_fc = mu_c * P_fc  # Eq. 7
+        F_rc = mu_c * P_rc  # Eq. 10
+        w_dot = y[nq + Z + j]
+        F_m = m * r_m * w_dot * w_dot  # Eq. 6
+        # Eq. 1: J eta'' = (F_i + F_o - F_fc - F_rc) r_r, J = m r_r^2 (paper) or m r_r^2 / 2
+        dydt[nq + j] = (F_i + F_o - F_fc - F_rc) * r_r / p[P_JR]
+        # Eq. 2
+        dydt[nq + Z + j] = (F_i - F_o - m * g * cb - P_fc + P_rc) / (m * r_m)
+        # Eq. 3
+        dydt[nq + 2 * Z + j] = (P_i - P_o - m * g * sb - F_fc + F_rc + F_m) / m
+        sum_xi += -P_i * cb + F_i * sb  # Eq. 25
+        sum_yi += -P_i * sb - F_i * cb
+        sum_c += (P_fc - P_rc) * r_m  # Eq. 27
+        sum_xo += P_o * cb - F_o * sb  # Eq. 28
+        sum_yo += P_o * sb + F_o * cb
+    ring_g = p[P_RING_G] * g
+    F = load_force(t, p)  # Eq. 26
+    dydt[nq + 3 * Z] = sum_xi / p[P_MIN]  # Eq. 25
+    dydt[nq + 3 * Z + 1] = (sum_yi - F) / p[P_MIN] - ring_g
+    dydt[nq + 3 * Z + 2] = sum_c / p[P_IC]  # Eq. 27
+    x_o = y[3 * Z + 3]
+    y_o = y[3 * Z + 4]
+    v_xo = y[nq + 3 * Z + 3]
+    v_yo = y[nq + 3 * Z + 4]
+    dydt[nq + 3 * Z + 3] = (sum_xo - p[P_C] * v_xo - p[P_K] * x_o) / p[P_MOUT]  # Eq. 28
+    dydt[nq + 3 * Z + 4] = (sum_yo - p[P_C] * v_yo - p[P_K] * y_o) / p[P_MOUT] - ring_g
+
+
+@njit(cache=True)
+def observe(times, states, p, accel, forces):
+    """For each sample: the accelerations dy/dt (from the equations of motion, not from
+    differencing) into ``accel`` and the per-roller forces (P_i, P_o, F_i, F_o, P_fc, P_rc)
+    into ``forces[k, :, j]``."""
+    Z = int(p[P_Z])
+    nq = 3 * Z + 5
+    for k in range(times.shape[0]):
+        rhs(times[k], states[k], p, accel[k])
+        for j in range(Z):
+            cb, sb, P_i, P_o, F_i, F_o, P_fc, P_rc = _roller(j, times[k], states[k], p, Z, nq)
+            forces[k, 0, j] = P_i
+            forces[k, 1, j] = P_o
+            forces[k, 2, j] = F_i
+            forces[k, 3, j] = F_o
+            forces[k, 4, j] = P_fc
+            forces[k, 5, j] = P_rc
+
+
+def rhs_numpy_call(t: float, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Allocating convenience wrapper: dy/dt as a new array (for scipy and tests)."""
+    out = np.empty_like(y)
+    rhs(t, y, p, out)
+    return out
+

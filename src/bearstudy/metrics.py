@@ -1,0 +1,31 @@
+"""Signal metrics of Sect 4.1 and the slip rates of Eqs 30-33."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import stats
+
+
+def ptp(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Peak-to-peak value, max - min."""
+    return np.ptp(x, axis=axis)
+
+
+def rms(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Root mean square (of the signal itself, not of its deviation from the mean)."""
+    return np.sqrt(np.mean(np.square(x), axis=axis))
+
+
+def rectified_mean(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Rectified mean, mean |x|."""
+    return np.mean(np.abs(x), axis=axis)
+
+
+def kurtosis(x: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Pearson kurtosis E[(x - mean)^4] / var^2 (3 for Gaussian noise, 1.5 for a sine)."""
+    return stats.kurtosis(x, axis=axis, fisher=True, bias=True) + 3.0
+
+
+def slip_rate(pure: float, actual: np.ndarray) -> np.ndarray:
+    """Eqs 30 and 32: (pure - actual) / pure in percent."""
+    return (pure - actual) / pure * 100.0
