@@ -43,14 +43,25 @@ def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0) -> np.nd
         K.rhs(t, work, p, dydt)
         return dydt[nq + idx] * masses  # forces [N]
 
-    F_m = params.m * params.r_m * params.cage_pure**2  # Eq. 6 at pure rolling
-    z0 = np.zeros(idx.size)
-    z0[:Z] = (max(F_m, 1e-12) / params.k_o) ** 0.9 / _LENGTH
-    force_scale = max(abs(params.load), params.m * params.gravity * params.g0, F_m, 1e-3)
-    if params.ring_gravity:
-        force_scale = max(force_scale, (params.m_in + params.m_out) * params.gravity * params.g0)
-    sol = least_squares(residual, z0, method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                        max_nfev=20000)
+    F_m = params.m * params.r_m * params.cage_pure**2 * (params.speed > 0)  # Eq. 6
+    g = params.gravity * params.g0
+    F_load = float(K.load_force(t, p)) + params.m_in * g * params.ring_gravity  # down on the shaft
+    # First guess (the Hertz law has zero slope out of contact, so the guess must touch):
+    # pedestal deflection under the load, the inner ring lower by the Stribeck estimate of the
+    # largest roller deflection (Q_max = 4.08 F/Z, two contacts in series), rollers in between.
+    q_max = 4.08 * abs(F_load) / Z + F_m
+    delta = (q_max / params.k_i) ** 0.9 + (q_max / params.k_o) ** 0.9
+    y_o = -(F_load + (params.m_out + Z * params.m) * g * params.ring_gravity) / max(params.k, 1.0)
+    rel = 1.0 if params.outer_contact == "relative" else 0.0  # Eq. 24 as printed: Gamma_o = d_j
+    y_i = rel * y_o - np.sign(F_load) * delta
+    beta = 2 * np.pi * np.arange(Z) / Z + y[Z:2 * Z]
+    # every roller seated on the outer race, pressed by its Stribeck share of the load
+    share = q_max * np.clip(-np.sign(F_load) * np.sin(beta), 0, None) ** (10 / 9) + F_m
+    d0 = rel * y_o * np.sin(beta) + (np.maximum(share, 1e-12) / params.k_o) ** 0.9
+    z0 = np.r_[d0, 0.0, y_i, 0.0, y_o] / _LENGTH
+    force_scale = max(abs(F_load), params.m * g, F_m, 1e-3)
+    sol = least_squares(residual, z0, method="trf", x_scale="jac", xtol=1e-15, ftol=1e-15,
+                        gtol=1e-15, max_nfev=20000)
     r = residual(sol.x)
     if not np.all(np.isfinite(r)) or np.max(np.abs(r)) > 1e-8 * force_scale:
         raise EquilibriumError(

@@ -12,8 +12,11 @@ def ptp(x: np.ndarray, axis: int = -1) -> np.ndarray:
 
 
 def rms(x: np.ndarray, axis: int = -1) -> np.ndarray:
-    """Root mean square (of the signal itself, not of its deviation from the mean)."""
-    return np.sqrt(np.mean(np.square(x), axis=axis))
+    """Root mean square (of the signal itself, not of its deviation from the mean); scaled by
+    max |x| first so that tiny signals do not underflow when squared."""
+    scale = np.max(np.abs(x), axis=axis, keepdims=True)
+    safe = np.where(scale > 0, scale, 1.0)
+    return np.squeeze(safe, axis=axis) * np.sqrt(np.mean(np.square(x / safe), axis=axis))
 
 
 def rectified_mean(x: np.ndarray, axis: int = -1) -> np.ndarray:

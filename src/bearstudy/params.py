@@ -45,8 +45,10 @@ class Field:
         return kind + (" " + " and ".join(parts) if parts else "")
 
     def check(self, name: str, value: Any) -> Any:
+        given = value
+
         def fail() -> ParameterError:
-            return ParameterError(f"{name} = {value!r} is invalid: allowed is {self.allowed()}")
+            return ParameterError(f"{name} = {given!r} is invalid: allowed is {self.allowed()}")
 
         if self.choices is not None:
             if value not in self.choices:
@@ -92,7 +94,8 @@ FIELDS: dict[str, Field] = {
     "m_out": Field("kg", "mass of outer ring and pedestal", **_POS),
     "g0": Field("m s-2", "standard gravitational acceleration", **_POS),
     # Eqs 15 and 21: mu = mu_max |dv| / v_sat below v_sat, mu_max above
-    "mu_max": Field("1", "raceway traction coefficient at full slip (Eqs 15, 21)", lo=0.0, hi=1.0, lo_open=False),
+    "mu_max": Field("1", "raceway traction coefficient at full slip (Eqs 15, 21)", lo=0.0, hi=1.0,
+                    lo_open=False),
     "v_sat": Field("m s-1", "slip speed at which raceway traction saturates (Eqs 15, 21)", **_POS),
     "Z": Field("1", "number of rollers", lo=3, hi=100, lo_open=False, integer=True),
     # operating point
@@ -100,7 +103,8 @@ FIELDS: dict[str, Field] = {
     "load": Field("N", "vertical load amplitude F_a"),
     "gravity": Field("g0", "gravitational acceleration as a multiple of g0", lo=0.0, hi=100.0, lo_open=False),
     "load_mode": Field("", "load time history", choices=("sine", "constant")),
-    "ring_gravity": Field("", "weight of the rings acts too (the paper: rollers only)", choices=(False, True)),
+    "ring_gravity": Field("", "weight of the rings acts too (the paper: rollers only)",
+                          choices=(False, True)),
     # variant switches, one per ambiguity in the paper (docs/model.md)
     "beta": Field("", "(a) roller angle of Eq 5", choices=("integrated", "paper")),
     "pocket_angle": Field("", "(b) angle in Eqs 8, 11", choices=("own_pocket", "absolute")),
@@ -198,7 +202,7 @@ class Params:
 
     # ----------------------------------------------------------------- construction
     @classmethod
-    def from_dict(cls, values: dict[str, Any], variant: str | None = None) -> "Params":
+    def from_dict(cls, values: dict[str, Any], variant: str | None = None) -> Params:
         """Build from a mapping; ``variant`` ('consistent' or 'paper') presets the switches,
         explicit keys in ``values`` override it.  Unknown keys are rejected with a suggestion."""
         values = dict(values)
@@ -221,7 +225,7 @@ class Params:
         merged.update(values)
         return cls(**merged)
 
-    def replace(self, **changes: Any) -> "Params":
+    def replace(self, **changes: Any) -> Params:
         return Params.from_dict({**self.to_dict(), **changes})
 
     def to_dict(self) -> dict[str, Any]:

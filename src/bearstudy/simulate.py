@@ -111,7 +111,7 @@ class SolverSettings:
         rtol = np.array([self.rtol if ATOL_GROUPS[g][1] else 0.0 for g in groups])
         return atol, rtol
 
-    def tighter(self, factor: float) -> "SolverSettings":
+    def tighter(self, factor: float) -> SolverSettings:
         """The same settings with rtol and every atol divided by ``factor``."""
         return replace(self, rtol=self.rtol / factor, atol_scale=self.atol_scale / factor,
                        h=self.h / factor ** 0.25)

@@ -1,0 +1,132 @@
+"""A NumPy reference of the model, written apart from the jitted kernel (tests only).
+
+Vectorised over rollers, in vector form (unit vectors e_r, e_t, sliding velocities as surface
+velocity differences).  Besides dy/dt it gives the mechanical energy (kinetic energy with the
+model's mass matrix, Hertz, pocket and pedestal potentials) and the power of every
+non-potential term, so that tests can check the energy balance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bearstudy.params import Params
+
+
+class Reference:
+    def __init__(self, params: Params):
+        self.P = params
+        self.Z = params.Z
+        self.nq = 3 * params.Z + 5
+        self.base = 2 * np.pi * np.arange(params.Z) / params.Z
+
+    def unpack(self, y):
+        Z, nq = self.Z, self.nq
+        q, v = y[:nq], y[nq:]
+        return dict(eta=q[:Z], w=q[Z:2 * Z], d=q[2 * Z:3 * Z], xi=q[3 * Z], yi=q[3 * Z + 1],
+                    phi=q[3 * Z + 2], xo=q[3 * Z + 3], yo=q[3 * Z + 4], deta=v[:Z], dw=v[Z:2 * Z],
+                    dd=v[2 * Z:3 * Z], dxi=v[3 * Z], dyi=v[3 * Z + 1], dphi=v[3 * Z + 2],
+                    dxo=v[3 * Z + 3], dyo=v[3 * Z + 4])
+
+    def parts(self, t, y):
+        P, s = self.P, self.unpack(y)
+        beta = self.base + (s["dw"] * t if P.beta == "paper" else s["w"])
+        er = np.stack([np.cos(beta), np.sin(beta)])
+        et = np.stack([-np.sin(beta), np.cos(beta)])
+        ui = np.array([s["xi"], s["yi"]])
+        uo = np.array([s["xo"], s["yo"]]) * (P.outer_contact == "relative")
+        di = ui @ er - s["d"]  # compression at the inner contact
+        do = s["d"] - uo @ er
+        Pi = P.k_i * np.clip(di, 0, None) ** (10 / 9)
+        Po = P.k_o * np.clip(do, 0, None) ** (10 / 9)
+        rel = s["w"] - s["phi"] + (self.base if P.pocket_angle == "absolute" else 0.0)
+        Pfc = P.k_c * P.r_m * np.clip(rel, 0, None)
+        Prc = P.k_c * P.r_m * np.clip(-rel, 0, None)
+        # sliding: ring surface speed minus roller surface speed at each contact, along e_t
+        rev = s["dw"] if P.slip_speed == "roller" else np.full(self.Z, s["dphi"])
+        omega = 2 * np.pi * P.speed / 60
+        v_roller_in = rev * P.r_i + s["deta"] * P.r_r
+        v_roller_out = rev * P.r_o - s["deta"] * P.r_r
+        slide_in = omega * P.r_i - v_roller_in  # inner ring relative to roller
+        slide_out = 0.0 - v_roller_out  # outer ring (at rest) relative to roller
+        def mu(dv):
+            return np.where(np.abs(dv) < P.v_sat, P.mu_max * np.abs(dv) / P.v_sat, P.mu_max)
+        # traction on the roller along +e_t; the physical one follows the ring's sliding
+        sign = 1.0 if P.friction_sign == "toward_rolling" else -1.0
+        Ti = sign * np.sign(slide_in) * mu(slide_in) * Pi
+        To = sign * np.sign(slide_out) * mu(slide_out) * Po
+        # the paper's symbols: F_i along +e_t, F_o along -e_t
+        Fi, Fo = Ti, -To
+        return dict(s=s, beta=beta, er=er, et=et, di=di, do=do, Pi=Pi, Po=Po, Pfc=Pfc, Prc=Prc,
+                    Fi=Fi, Fo=Fo, rel=rel, omega=omega)
+
+    def load(self, t):
+        P = self.P
+        return P.load * np.sin(2 * np.pi * P.speed / 60 * t) if P.load_mode == "sine" else P.load
+
+    def rhs(self, t, y):
+        P, c = self.P, self.parts(t, y)
+        s, m, g = c["s"], P.m, P.gravity * P.g0
+        J = (0.5 if P.roller_inertia == "solid" else 1.0) * m * P.r_r**2
+        Ffc, Frc = P.mu_c * c["Pfc"], P.mu_c * c["Prc"]
+        Fm = m * P.r_m * s["dw"] ** 2
+        cb, sb = c["er"]
+        acc_eta = (c["Fi"] + c["Fo"] - Ffc - Frc) * P.r_r / J
+        acc_w = (c["Fi"] - c["Fo"] - m * g * cb - c["Pfc"] + c["Prc"]) / (m * P.r_m)
+        acc_d = (c["Pi"] - c["Po"] - m * g * sb - Ffc + Frc + Fm) / m
+        # ring forces: reactions of the contact and traction forces
+        f_inner = -(c["er"] * c["Pi"]).sum(axis=1) - (c["et"] * c["Fi"]).sum(axis=1)
+        f_outer = (c["er"] * c["Po"]).sum(axis=1) + (c["et"] * c["Fo"]).sum(axis=1)
+        ring_g = g if P.ring_gravity else 0.0
+        acc_i = f_inner / P.m_in - np.array([0.0, self.load(t) / P.m_in + ring_g])
+        acc_o = (f_outer - P.c * np.array([s["dxo"], s["dyo"]])
+                 - P.k * np.array([s["xo"], s["yo"]])) / P.m_out - np.array([0.0, ring_g])
+        acc_phi = P.r_m * (c["Pfc"] - c["Prc"]).sum() / P.I_c
+        nq = self.nq
+        out = np.empty_like(y)
+        out[:nq] = y[nq:]
+        out[nq:] = np.concatenate([acc_eta, acc_w, acc_d, acc_i, [acc_phi], acc_o])
+        return out
+
+    # ------------------------------------------------------------------ energy
+    def energy(self, t, y):
+        P, c = self.P, self.parts(t, y)
+        s, m = c["s"], P.m
+        J = (0.5 if P.roller_inertia == "solid" else 1.0) * m * P.r_r**2
+        T = 0.5 * (J * s["deta"] ** 2 + m * P.r_m**2 * s["dw"] ** 2 + m * s["dd"] ** 2).sum()
+        T += 0.5 * P.m_in * (s["dxi"] ** 2 + s["dyi"] ** 2) + 0.5 * P.I_c * s["dphi"] ** 2
+        T += 0.5 * P.m_out * (s["dxo"] ** 2 + s["dyo"] ** 2)
+        e = 19 / 9
+        V = (P.k_i / e * np.clip(c["di"], 0, None) ** e).sum()
+        V += (P.k_o / e * np.clip(c["do"], 0, None) ** e).sum()
+        V += 0.5 * P.k_c * P.r_m**2 * (c["rel"] ** 2).sum() + 0.5 * P.k * (s["xo"] ** 2 + s["yo"] ** 2)
+        return T + V
+
+    def nonpotential_power(self, t, y):
+        """Power of every term that is not the gradient of the energy's potential."""
+        P, c = self.P, self.parts(t, y)
+        s, m, g = c["s"], P.m, P.gravity * P.g0
+        cb, sb = c["er"]
+        Ffc, Frc = P.mu_c * c["Pfc"], P.mu_c * c["Prc"]
+        Fm = m * P.r_m * s["dw"] ** 2
+        vi = np.array([s["dxi"], s["dyi"]])
+        vo = np.array([s["dxo"], s["dyo"]])
+        pw = 0.0
+        # raceway tractions on roller spin, revolution and the rings
+        pw += ((c["Fi"] + c["Fo"]) * P.r_r * s["deta"]).sum()
+        pw += ((c["Fi"] - c["Fo"]) * P.r_m * s["dw"]).sum()
+        pw += -(c["Fi"] * (c["et"].T @ vi)).sum() + (c["Fo"] * (c["et"].T @ vo)).sum()
+        # cage friction, centrifugal force, gravity, load, pedestal damping
+        pw += (-(Ffc + Frc) * P.r_r * s["deta"]).sum() + ((-Ffc + Frc) * s["dd"]).sum()
+        pw += (Fm * s["dd"]).sum()
+        pw += (-m * g * cb * P.r_m * s["dw"] - m * g * sb * s["dd"]).sum()
+        ring_g = g if P.ring_gravity else 0.0
+        pw += -(self.load(t) + P.m_in * ring_g) * s["dyi"] - P.m_out * ring_g * s["dyo"]
+        pw += -P.c * (vo @ vo)
+        # the model drops the contact forces' tangential part (d Gamma / d beta): count it
+        ui = np.array([s["xi"], s["yi"]])
+        uo = np.array([s["xo"], s["yo"]]) * (P.outer_contact == "relative")
+        if P.beta != "paper":
+            pw += (c["Pi"] * (c["et"].T @ ui) * s["dw"]).sum()
+            pw += (-c["Po"] * (c["et"].T @ uo) * s["dw"]).sum()
+        return pw
