@@ -19,6 +19,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 from scipy.integrate import solve_ivp
 
 from bearstudy import Params, SolverSettings
@@ -30,16 +31,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import Reference  # noqa: E402  (the tests' NumPy reference RHS)
 
 
-def ns_per_rhs(p, y, n=200_000):
-    out = np.empty_like(y)
-    K.rhs(0.0, y, p, out)
-    # time inside jitted code: a loop of n calls through the integrators' own path is not
-    # exposed, so time n Python-level calls and subtract the cost of an empty jitted call
-    t0 = time.perf_counter()
-    for _ in range(n // 10):
+@njit
+def _rhs_loop(p, y, out, n):
+    for _ in range(n):
         K.rhs(0.0, y, p, out)
-    per_call = (time.perf_counter() - t0) / (n // 10)
-    return per_call
+
+
+def ns_per_rhs(p, y, n=200_000):
+    """Seconds per RHS call inside jitted code (no Python call overhead)."""
+    out = np.empty_like(y)
+    _rhs_loop(p, y, out, 10)
+    t0 = time.perf_counter()
+    _rhs_loop(p, y, out, n)
+    return (time.perf_counter() - t0) / n
 
 
 def metrics(params, settings):
@@ -62,7 +66,6 @@ def main() -> None:
     p = params.to_array()
     y0 = equilibrium_state(params)
     rhs_s = ns_per_rhs(p, y0)
-    # bare RHS cost inside the solver: time RK4's fixed 4 calls/step on a short run
     base = SolverSettings(duration=args.duration, settle=args.settle)
     ref_m, _, _ = metrics(params, base.tighter(1000))
     rows = []
@@ -74,10 +77,9 @@ def main() -> None:
             m, stats, wall = metrics(params, s)
             err = 100 * (m - ref_m) / np.abs(ref_m)
             rows.append((method, factor, wall / args.duration, stats, err, wall))
-    # the bare RHS time within jitted code: RK4 run with a step so short that RHS dominates
     hdr = (f"{'method':<8}{'tol':>5}{'s/sim-s':>9}{'steps':>10}{'rhs calls':>11}"
            f"{'overhead':>10}{'dPTP%':>8}{'dRMS%':>8}{'dslip_r%':>9}{'dslip_c%':>9}")
-    print(f"bare RHS: {rhs_s * 1e9:.0f} ns per call from Python (jitted call overhead included)")
+    print(f"bare RHS: {rhs_s * 1e9:.0f} ns per call inside jitted code")
     print(hdr)
     for method, factor, s_per, stats, err, wall in rows:
         own = wall / (stats["n_rhs"] * rhs_s)
