@@ -81,12 +81,12 @@ def main() -> None:
            f"{'overhead':>10}{'dPTP%':>8}{'dRMS%':>8}{'dslip_r%':>9}{'dslip_c%':>9}")
     print(f"bare RHS: {rhs_s * 1e9:.0f} ns per call inside jitted code")
     print(hdr)
-    for method, factor, s_per, stats, err, wall in rows:
-        own = wall / (stats["n_rhs"] * rhs_s)
+    for method, factor, s_per, stats, err, _wall in rows:
+        own = stats["wall_time_integrate"] / (stats["n_rhs"] * rhs_s)
         print(f"{method:<8}{'x' + str(factor):>5}{s_per:>9.2f}{stats['n_accepted']:>10}"
               f"{stats['n_rhs']:>11}{own:>10.2f}" + "".join(f"{e:>8.2f}" if i < 2 else f"{e:>9.2f}"
                                                              for i, e in enumerate(err)))
-    print("overhead = wall / (RHS calls x bare RHS time); 1.00 means the integrator costs nothing")
+    print("overhead = integration wall / (RHS calls x bare RHS time); 1.00: the integrator costs nothing")
     # scipy comparison on a short horizon, same tolerances, RK45
     T = args.scipy_horizon
     s = replace(base, method="dp54", duration=T, settle=0.0, sample_rate=20000)

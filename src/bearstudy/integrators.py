@@ -93,24 +93,28 @@ TABLEAUX = {"rk4": _rk4(), "dp54": _dp54(), "dop853": _dop853()}
 
 
 # ------------------------------------------------------------------ small jitted pieces
+@njit(cache=True, inline="always")
+def _combine(y, h, coef, count, K, out):
+    """out = y + h * sum_r coef[r] K[r] over r < count; contiguous inner loop, zeros skipped."""
+    n = y.shape[0]
+    for i in range(n):
+        out[i] = y[i]
+    for r in range(count):
+        a = h * coef[r]
+        if a != 0.0:
+            for i in range(n):
+                out[i] += a * K[r, i]
+
+
 @njit(types.int64(RHS_TYPE, _f8v, types.float64, _f8v, types.float64, _f8m, _f8v, _f8v,
                   types.int64, _f8m, _f8v, _f8v), cache=True)
 def rk_step(rhs, p, t, y, h, A, B, C, n_stages, K, y_new, tmp):
     """One explicit RK step from (t, y) with K[0] = f(t, y) given; writes y_new and the
     stages K[1..s]; K[s] = f(t + h, y_new) (FSAL).  Returns the number of RHS calls."""
-    n = y.shape[0]
     for s in range(1, n_stages):
-        for i in range(n):
-            acc = 0.0
-            for r in range(s):
-                acc += A[s, r] * K[r, i]
-            tmp[i] = y[i] + h * acc
+        _combine(y, h, A[s], s, K, tmp)
         rhs(t + C[s] * h, tmp, p, K[s])
-    for i in range(n):
-        acc = 0.0
-        for r in range(n_stages):
-            acc += B[r] * K[r, i]
-        y_new[i] = y[i] + h * acc
+    _combine(y, h, B, n_stages, K, y_new)
     rhs(t + h, y_new, p, K[n_stages])
     return n_stages
 
@@ -122,30 +126,29 @@ def error_scale(y, y_new, atol, rtol, scale):
 
 
 @njit(cache=True)
-def error_norm(K, E, E3, h, scale, n_weights):
+def error_norm(K, E, E3, h, scale, n_weights, work5, work3):
     """RMS error norm of the embedded estimate; DOP853's combined 5th/3rd-order form when E3 is
     given (Hairer et al., eq. II.10.15).  Returns (norm, index of the largest component)."""
     n = scale.shape[0]
+    zero = np.zeros(n)
+    _combine(zero, 1.0, E, n_weights, K, work5)
+    dop = E3.shape[0] > 0
+    if dop:
+        _combine(zero, 1.0, E3, n_weights, K, work3)
     s5 = 0.0
     s3 = 0.0
     worst = 0
     worst_val = -1.0
     for i in range(n):
-        e5 = 0.0
-        for r in range(n_weights):
-            e5 += E[r] * K[r, i]
-        e5 /= scale[i]
+        e5 = work5[i] / scale[i]
         s5 += e5 * e5
         if abs(e5) > worst_val or e5 != e5:
             worst_val = abs(e5) if e5 == e5 else np.inf
             worst = i
-        if E3.shape[0] > 0:
-            e3 = 0.0
-            for r in range(n_weights):
-                e3 += E3[r] * K[r, i]
-            e3 /= scale[i]
+        if dop:
+            e3 = work3[i] / scale[i]
             s3 += e3 * e3
-    if E3.shape[0] > 0:
+    if dop:
         if s5 == 0.0 and s3 == 0.0:
             return 0.0, worst
         return abs(h) * s5 / np.sqrt((s5 + 0.01 * s3) * n), worst
@@ -221,11 +224,7 @@ def dense_prepare(rhs, p, method, t_old, h, y_old, y_new, K, A, C, P, F, tmp):
     # DOP853: three extra stages, then F as in Hairer's contd8
     n_base = K.shape[0] - 3
     for s in range(n_base, K.shape[0]):
-        for i in range(n):
-            acc = 0.0
-            for r in range(s):
-                acc += A[s, r] * K[r, i]
-            tmp[i] = y_old[i] + h * acc
+        _combine(y_old, h, A[s], s, K, tmp)
         rhs(t_old + C[s] * h, tmp, p, K[s])
     for i in range(n):
         dy = y_new[i] - y_old[i]
@@ -288,6 +287,8 @@ def solve(rhs, p, method, t, t_end, y, f, h, A, B, C, E, E3, P, n_stages, error_
     y_new = np.empty(n)
     tmp = np.empty(n)
     scale = np.empty(n)
+    work5 = np.empty(n)
+    work3 = np.empty(n)
     F = np.empty((7, n))
     adaptive = method != RK4
     exponent = -1.0 / (error_order + 1) if adaptive else 0.0
@@ -322,7 +323,7 @@ def solve(rhs, p, method, t, t_end, y, f, h, A, B, C, E, E3, P, n_stages, error_
                         return STATUS_NONFINITE, t, h_step, i_sample
                 break
             error_scale(y, y_new, atol, rtol, scale)
-            err, worst = error_norm(K, E, E3, h_step, scale, n_weights)
+            err, worst = error_norm(K, E, E3, h_step, scale, n_weights, work5, work3)
             nonfinite = not np.isfinite(err)
             factor, accept = controller(err, exponent, rejected)
             if accept:
