@@ -96,9 +96,15 @@ TABLEAUX = {"rk4": _rk4(), "dp54": _dp54(), "dop853": _dop853()}
 @njit(cache=True, inline="always")
 def _combine(y, h, coef, count, K, out):
     """out = y + h * sum_r coef[r] K[r] over r < count; contiguous inner loop, zeros skipped."""
-    n = y.shape[0]
-    for i in range(n):
+    for i in range(y.shape[0]):
         out[i] = y[i]
+    _accumulate(h, coef, count, K, out)
+
+
+@njit(cache=True, inline="always")
+def _accumulate(h, coef, count, K, out):
+    """out += h * sum_r coef[r] K[r] over r < count."""
+    n = out.shape[0]
     for r in range(count):
         a = h * coef[r]
         if a != 0.0:
@@ -130,11 +136,12 @@ def error_norm(K, E, E3, h, scale, n_weights, work5, work3):
     """RMS error norm of the embedded estimate; DOP853's combined 5th/3rd-order form when E3 is
     given (Hairer et al., eq. II.10.15).  Returns (norm, index of the largest component)."""
     n = scale.shape[0]
-    zero = np.zeros(n)
-    _combine(zero, 1.0, E, n_weights, K, work5)
+    work5[:] = 0.0
+    _accumulate(1.0, E, n_weights, K, work5)
     dop = E3.shape[0] > 0
     if dop:
-        _combine(zero, 1.0, E3, n_weights, K, work3)
+        work3[:] = 0.0
+        _accumulate(1.0, E3, n_weights, K, work3)
     s5 = 0.0
     s3 = 0.0
     worst = 0
