@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One entry point that sets up what it needs (a .venv beside this file) and runs a job.
-#   bash run.sh test        lint + the test suite
-#   bash run.sh reproduce   the paper's Sect 3 validation case (3000 r/min, 20 N, 1 g)
-#   bash run.sh bench       the speed and convergence benchmarks
+#   bash run.sh reproduce   the paper's figures, tables and report: snakemake -j2 from config.yaml
+#   bash run.sh test        lint + the test suite, the tiny workflow end to end included
+#   bash run.sh bench       the speed, convergence and pipeline benchmarks
 set -euo pipefail
 cd "$(dirname "$0")"
 PY=${PYTHON:-python3}
@@ -12,24 +12,24 @@ fi
 stamp=.venv/.bearstudy-installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e ".[test]"
+  .venv/bin/python -m pip install -q -e ".[test,workflow]"
   touch "$stamp"
 fi
 job=${1:-test}
 shift || true
 case "$job" in
   test)
-    .venv/bin/ruff check src tests benchmarks
+    .venv/bin/ruff check src tests benchmarks workflow
     .venv/bin/python -m pytest "$@"
     ;;
   reproduce)
-    mkdir -p results
-    .venv/bin/bearstudy simulate --speed 3000 --load 20 --gravity 1 --duration 1.0 \
-      --out results/validation.zarr "$@"
+    PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake -j"${JOBS:-2}" "$@"
+    PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake --report results/report.html
     ;;
   bench)
     .venv/bin/python benchmarks/speed.py "$@"
     .venv/bin/python benchmarks/convergence.py
+    .venv/bin/python benchmarks/pipeline.py
     ;;
   *)
     echo "usage: bash run.sh [test|reproduce|bench] [args...]" >&2

@@ -82,6 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--atol-scale", type=float, default=None,
                      help="factor on every group's absolute tolerance (1)")
     sim.add_argument("--h", type=float, default=None, help="RK4 step size [s]")
+    sim.add_argument("--max-steps", type=int, default=None,
+                     help="step budget: past it the run fails with exit status 1")
     sim.add_argument("--initial", choices=("equilibrium", "zero"), default="equilibrium",
                      help="initial state (equilibrium)")
     sim.add_argument("--out", required=True, help="output zarr store")
@@ -109,7 +111,7 @@ def _simulate(args: argparse.Namespace) -> int:
     solver: dict[str, Any] = {"duration": args.duration, "settle": args.settle,
                               "sample_rate": args.sample_rate, "method": args.method,
                               "initial": args.initial}
-    for key in ("rtol", "atol_scale", "h"):
+    for key in ("rtol", "atol_scale", "h", "max_steps"):
         if getattr(args, key) is not None:
             solver[key] = getattr(args, key)
     settings = SolverSettings(**solver)

@@ -16,14 +16,46 @@ class ResultError(OSError):
     """A path does not hold a complete bearstudy result."""
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's live process
+        return True
+    return True
+
+
+def sweep_stale(path: Path) -> list[Path]:
+    """Remove the temporaries that killed writers of ``path`` left behind (their process is gone)."""
+    removed = []
+    for tmp in path.parent.glob(f".{path.name}.tmp-*"):
+        try:
+            pid = int(tmp.name.rsplit(".tmp-", 1)[1].split("-")[0])
+        except ValueError:
+            continue
+        if pid != os.getpid() and not _alive(pid):
+            shutil.rmtree(tmp, ignore_errors=True)
+            removed.append(tmp)
+    return removed
+
+
 def write_result(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     """Write ``ds`` to the zarr store ``path``: first under a temporary name beside it, then moved
-    into place, so that an interrupted write never leaves a store that reads as complete."""
+    into place, so that an interrupted write never leaves a store that reads as complete.  The
+    marker attribute that :func:`open_result` checks is written last, so even the temporary
+    reads as incomplete until the data is all there."""
+    import zarr
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{uuid.uuid4().hex[:8]}")
+    sweep_stale(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}")
     try:
-        ds.to_zarr(tmp, mode="w", consolidated=False)
+        body = ds.copy(deep=False)
+        marker = body.attrs.pop(MARKER, "unknown")
+        body.to_zarr(tmp, mode="w", consolidated=False)
+        zarr.open_group(tmp, mode="r+").attrs[MARKER] = marker
         if path.exists():
             old = path.with_name(f".{path.name}.old-{uuid.uuid4().hex[:8]}")
             os.replace(path, old)

@@ -24,6 +24,8 @@ class SimulationError(RuntimeError):
     def __init__(self, message: str, t: float, h: float, components: list[str]):
         super().__init__(message)
         self.t, self.h, self.components = t, h, components
+        #: (sample times, sampled states) written before the fault, when the runner has them
+        self.partial: tuple[np.ndarray, np.ndarray] | None = None
 
 
 #: Absolute tolerance per state group (SI), and whether rtol applies to the group.  Angles are
@@ -172,7 +174,9 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
                 tb.n_stages, tb.error_order, atol, rtol, settings.max_step, settings.max_steps,
                 counters, info, times, i_sample, out)
             if status != I.STATUS_OK:
-                raise _fail(status, info, params.Z, y)
+                err = _fail(status, info, params.Z, y)
+                err.partial = (times[:i_sample].copy(), out[:i_sample].copy())
+                raise err
             if bar is not None:
                 bar.update(float(t_end) - bar.n)
     finally:

@@ -1,0 +1,38 @@
+# A tiny version of config.yaml for CI: two or three cases per grid, 30 ms runs.
+# Run with:  snakemake -j2 --configfile .test/config.yaml  (it replaces the grids of config.yaml)
+variants: [consistent, paper]
+params: {}
+solver:
+  duration: 0.03
+  settle: 0.01
+  sample_rate: 20000
+  method: dop853
+  rtol: 1.0e-7
+  max_steps: 200000
+studies:
+  validation:
+    base: {speed: 3000, load: 20, gravity: 1}
+    solver: {duration: 0.04, settle: 0.01}
+  gravity:
+    base: {speed: 3000, load: 20}
+    grid: {gravity: [0.2, 1, 5]}
+  load_speed:
+    base: {gravity: 1}
+    grid: {load: [10, 40], speed: [1000, 2000, 3000]}
+  mass_out:
+    base: {speed: 3000, load: 20, gravity: 1}
+    grid: {m_out: [5, 15]}
+  mass_in:
+    base: {speed: 3000, load: 20, gravity: 1}
+    grid: {m_in: [5, 15]}
+causes:
+  - name: reference
+    description: the validation case
+  - name: zero_start
+    description: start from rest with no settling
+    solver: {initial: zero, settle: 0.0}
+  - name: budget
+    description: a step budget far too small, to exercise a recorded divergence
+    solver: {max_steps: 100}
+measured: null
+fig_window: 0.01

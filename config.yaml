@@ -1,0 +1,100 @@
+# bearstudy: reproduction of Li et al., Sects 3-4.  Checked against workflow/schemas/config.schema.yaml
+# and, for every value's range, against bearstudy.FIELDS / SolverSettings before any job runs.
+
+# 'consistent' is the default model, 'paper' the equations as printed (docs/model.md).  Every study
+# runs with both; a paper-variant run that diverges is recorded in the report, not fatal.
+variants: [consistent, paper]
+
+# Table 1 holds unless overridden here (names as in bearstudy.FIELDS).
+params: {}
+
+# DOP853 at rtol 1e-7 is converged to 2 % in PTP and far better in RMS and slip
+# (benchmarks/convergence.py, docs/model.md).  0.5 s with 0.1 s discarded: the equilibrium start
+# needs no long settling, 0.4 s holds 20 shaft and 8 cage revolutions at 3000 r/min (7 shaft
+# revolutions at the lowest speed), and it keeps the whole run within 10 minutes on 2 cores.
+# 20 kHz is the paper's test sample rate.  The step budget turns a run-away paper-variant case
+# into a recorded divergence instead of an hour of tiny steps.
+solver:
+  duration: 0.5
+  settle: 0.1
+  sample_rate: 20000
+  method: dop853
+  rtol: 1.0e-7
+  max_steps: 2000000
+
+studies:
+  validation:
+    description: Sect 3, Fig 4; 1 s for a 1.25 Hz spectrum resolution (the cage runs at 20 Hz).
+    base: {speed: 3000, load: 20, gravity: 1}
+    solver: {duration: 1.0, settle: 0.2}
+  gravity:
+    description: Sect 4.1, Fig 6; the paper's gravities, 1 g included as the reference.
+    base: {speed: 3000, load: 20}
+    grid: {gravity: [0.2, 0.6, 1, 3, 5]}
+  load_speed:
+    description: >
+      Sect 4.2, Figs 7-10.  The paper prints no grid.  Loads from a quarter to five times the
+      validation load, spaced roughly geometrically because the Hertz contact (exponent 10/9)
+      and the slip respond to the load ratio; speeds from 1000 to 6000 r/min, half the N205's
+      usual limiting speed, so that the centrifugal and slip trends show, 3000 r/min included.
+    base: {gravity: 1}
+    grid:
+      load: [5, 10, 20, 50, 100]
+      speed: [1000, 2000, 3000, 4500, 6000]
+  mass_out:
+    description: Sect 4.3, Table 2, Fig 11.
+    base: {speed: 3000, load: 20, gravity: 1}
+    grid: {m_out: [5, 10, 15]}
+  mass_in:
+    description: Sect 4.3, Table 3, Fig 12.
+    base: {speed: 3000, load: 20, gravity: 1}
+    grid: {m_in: [5, 10, 15]}
+
+# The validation case under single changes, to test what could explain a gap between our
+# magnitudes and the paper's (report section 6).  None of them is a fit to the paper.
+causes:
+  - name: reference
+    description: the validation case as in the studies (0.5 s, 0.1 s discarded)
+  - name: paper_variant
+    description: the equations as printed
+    set: {variant: paper}
+  - name: zero_start
+    description: start from rest with no settling (the start transient kept in the window)
+    solver: {initial: zero, settle: 0.0}
+  - name: paper_zero_start
+    description: the equations as printed, from rest, no settling
+    set: {variant: paper}
+    solver: {initial: zero, settle: 0.0}
+  - name: ring_gravity
+    description: the weight of shaft and pedestal acts too (the paper puts gravity on the rollers only)
+    set: {ring_gravity: true}
+  - name: constant_load
+    description: a constant load F_a instead of Eq 26's rotating sine
+    set: {load_mode: constant}
+  - name: sample_100kHz
+    description: sampling at 100 kHz instead of 20 kHz (peaks between samples)
+    solver: {sample_rate: 100000}
+  - name: rk4_fixed_step
+    description: the classical RK4 with a fixed 2 us step ("fourth-order derivation")
+    solver: {method: rk4, h: 2.0e-6}
+  - name: loose_dp54
+    description: DP5(4) at rtol 1e-4 ("fifth-order control accuracy" with a loose tolerance)
+    solver: {method: dp54, rtol: 1.0e-4}
+  - name: ode45_defaults
+    description: >
+      DP5(4) with MATLAB ode45's default tolerances (rtol 1e-3, atol 1e-6 on every component,
+      so on micrometre deflections too); 0.1 s only, because it needs ~16 M steps per second
+    solver:
+      method: dp54
+      rtol: 1.0e-3
+      atol: {spin_angle: 1.0e-6, angle: 1.0e-6, displacement: 1.0e-6, spin_speed: 1.0e-6,
+             angular_speed: 1.0e-6, velocity: 1.0e-6}
+      duration: 0.1
+      settle: 0.05
+      max_steps: 3000000
+
+# Optional measured signal for Fig 4: CSV with columns time [s], ax, ay [m s-2].
+measured: null
+
+# Time window of the time-series figures (Figs 4, 11, 12) [s].
+fig_window: 0.1

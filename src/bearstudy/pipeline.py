@@ -1,0 +1,129 @@
+"""The workflow's jobs, one function each: ``workflow/scripts/*.py`` unpack ``snakemake`` and
+call these.  Every job logs to its log file and writes its outputs atomically."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import xarray as xr
+
+from .io import open_result, write_result
+from .study import CAUSES, STUDIES, Case, Study, aggregate, run_case
+
+log = logging.getLogger("bearstudy")
+
+
+@contextlib.contextmanager
+def logged(path: str | os.PathLike | None, what: str) -> Iterator[None]:
+    """Send logging, warnings and the progress bar (stderr) to the job's log file."""
+    if path is None:
+        yield
+        return
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w") as fh, contextlib.redirect_stderr(fh):
+        handler = logging.StreamHandler(fh)
+        handler.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+        log.addHandler(handler)
+        log.setLevel(logging.INFO)
+        logging.captureWarnings(True)
+        start = time.perf_counter()
+        log.info("start: %s", what)
+        try:
+            yield
+        except BaseException:
+            log.exception("failed: %s", what)
+            raise
+        finally:
+            log.info("done in %.2f s: %s", time.perf_counter() - start, what)
+            log.removeHandler(handler)
+
+
+def simulate_case(spec: Mapping[str, Any], output: str, log_path: str | None = None) -> None:
+    """One operating point -> one zarr store."""
+    case = Case.from_spec(spec)
+    with logged(log_path, f"simulate {case.study}/{case.name}: {case.params} {case.solver}"):
+        ds = run_case(case, progress=log_path is not None)
+        log.info("status %s, wall %.2f s, %s accepted steps", ds.attrs["status"],
+                 ds.attrs.get("wall_time", 0), ds.attrs.get("n_accepted"))
+        if ds.attrs["status"] != "ok":
+            log.warning("diverged: %s", ds.attrs["failure"])
+        write_result(ds, output)
+
+
+def study_from_specs(name: str, specs: Sequence[Mapping[str, Any]]) -> Study:
+    dims = ("cause",) if name == CAUSES else ("variant", *STUDIES[name])
+    cases = [Case.from_spec(s) for s in specs]
+    return Study(name, dims, {c.name: c for c in cases})
+
+
+def aggregate_study(name: str, specs: Sequence[Mapping[str, Any]], inputs: Sequence[str], output: str,
+                    log_path: str | None = None) -> None:
+    """A study's runs -> one zarr store with the grid as dimensions."""
+    with logged(log_path, f"aggregate {name}: {len(specs)} cases"):
+        study = study_from_specs(name, specs)
+        paths = dict(zip(study.cases, inputs, strict=True))
+        ds = aggregate(study, paths)
+        log.info("dimensions %s", dict(ds.sizes))
+        write_result(ds, output)
+
+
+def plot_figure(name: str, inputs: Sequence[str], output: str, log_path: str | None = None,
+                **options: Any) -> None:
+    """One of the paper's figures -> PNG."""
+    from . import plots  # matplotlib: imported only by the jobs that draw
+
+    with logged(log_path, f"plot {name}"):
+        datasets = [open_result(p) for p in inputs]
+        kwargs = dict(options)
+        if name == "fig4" and kwargs.get("measured"):
+            kwargs["measured"] = plots.read_measured(kwargs["measured"])
+        else:
+            kwargs.pop("measured", None)
+        fig = plots.FIGURES[name](*datasets, **kwargs)
+        plots.save(fig, output)
+
+
+def make_table(name: str, input_path: str, csv: str, md: str, log_path: str | None = None) -> None:
+    """Table 1, 2 or 3 -> CSV and Markdown."""
+    from . import paper, report
+
+    with logged(log_path, f"table {name}"):
+        ds = open_result(input_path)
+        if name == "table1":
+            df, title = report.table1(ds), "Table 1: parameters as used"
+        elif name == "table2":
+            df = report.table_mass(ds, "m_out", "ax_o", paper.TABLE2, paper.TABLE2_DECREASE)
+            title = "Table 2: PTP and RMS of the outer raceway x acceleration [m s-2]"
+        elif name == "table3":
+            df = report.table_mass(ds, "m_in", "ax_i", paper.TABLE3, paper.TABLE3_DECREASE)
+            title = "Table 3: PTP and RMS of the inner raceway x acceleration [m s-2]"
+        else:
+            raise ValueError(f"unknown table {name!r}: allowed are table1, table2, table3")
+        report.write_table(df, csv, md, title)
+
+
+def write_report(inputs: Mapping[str, str], output: str, log_path: str | None = None,
+                 measured: str | None = None) -> None:
+    """results/report.md from every study store."""
+    from . import plots, report
+
+    with logged(log_path, "report"):
+        studies: dict[str, xr.Dataset] = {name: open_result(p) for name, p in inputs.items()}
+        measured_ptp = None
+        if measured:
+            df = plots.read_measured(measured)
+            measured_ptp = (float(df.ax.max() - df.ax.min()), float(df.ay.max() - df.ay.min()))
+        text = report.build_report(studies, measured_ptp)
+        path = Path(output)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.tmp")
+        tmp.write_text(text)
+        os.replace(tmp, path)
+

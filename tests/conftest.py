@@ -1,0 +1,45 @@
+"""Shared fixtures: one run of the whole workflow on the tiny config (.test/config.yaml)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
+WORKFLOW_FILES = ("Snakefile", "config.yaml", "workflow", ".test", "notebooks")
+
+
+def copy_workflow(dest: Path) -> Path:
+    """A copy of the workflow in ``dest``, so that tests can run and edit it freely."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in WORKFLOW_FILES:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, dest / name)
+    return dest
+
+
+def snakemake(workdir: Path, *args: str, config: str = ".test/config.yaml", check: bool = True,
+              timeout: float = 600) -> subprocess.CompletedProcess:
+    cmd = [SNAKEMAKE, "--configfile", config, *args]
+    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout,
+                          env={**os.environ, "PYTHONHASHSEED": "0"})
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+@pytest.fixture(scope="session")
+def tiny_run(tmp_path_factory) -> Path:
+    """The workflow run end to end, at -j2, on the tiny config; returns its directory."""
+    work = copy_workflow(tmp_path_factory.mktemp("workflow"))
+    snakemake(work, "-j2")
+    return work

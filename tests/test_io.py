@@ -1,0 +1,134 @@
+"""Result stores: identical round trip, clear errors for broken, truncated and foreign stores,
+and atomic writes that survive SIGKILL (CLI and workflow job)."""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from conftest import SNAKEMAKE, copy_workflow, snakemake
+
+from bearstudy import ResultError, open_result, simulate, write_result
+from bearstudy.io import sweep_stale
+
+
+@pytest.fixture(scope="module")
+def ds():
+    return simulate(duration=0.012, settle=0.002)
+
+
+def test_zarr_round_trip_is_identical(ds, tmp_path):
+    path = write_result(ds, tmp_path / "run.zarr")
+    back = open_result(path)
+    xr.testing.assert_identical(ds, back)
+    assert not list(tmp_path.glob(".run.zarr.tmp-*"))
+    write_result(ds.assign_attrs(title="again"), path)  # replacing a store
+    assert open_result(path).attrs["title"] == "again" and not list(tmp_path.glob(".run.zarr.*"))
+
+
+def test_broken_and_foreign_stores_give_clear_errors(tmp_path):
+    with pytest.raises(ResultError, match="no such result store"):
+        open_result(tmp_path / "missing.zarr")
+    (tmp_path / "junk.zarr").mkdir()
+    (tmp_path / "junk.zarr" / "zarr.json").write_text("{not json")
+    with pytest.raises(ResultError, match="not a readable zarr store"):
+        open_result(tmp_path / "junk.zarr")
+    xr.Dataset({"a": ("x", np.arange(3))}).to_zarr(tmp_path / "foreign.zarr")
+    with pytest.raises(ResultError, match="not a bearstudy result"):
+        open_result(tmp_path / "foreign.zarr")
+
+
+def test_truncated_store_gives_a_clear_error(ds, tmp_path):
+    path = write_result(ds, tmp_path / "run.zarr")
+    chunks = sorted((path / "ax_o").rglob("c/*")) or sorted((path / "ax_o").rglob("*"))
+    victim = next(p for p in chunks if p.is_file() and p.name != "zarr.json")
+    victim.write_bytes(victim.read_bytes()[:7])  # a chunk cut short, as by a full disk
+    with pytest.raises(ResultError, match="not a readable zarr store"):
+        open_result(path)
+    shutil.rmtree(path / "ay_o")  # a variable missing altogether
+    with pytest.raises(ResultError):
+        open_result(path)
+
+
+def test_temporary_of_a_dead_writer_is_swept_and_never_reads_as_complete(ds, tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f".run.zarr.tmp-{dead.pid}-deadbeef"
+    body = ds.copy()
+    del body.attrs["bearstudy_version"]
+    body.to_zarr(stale)  # what a writer killed before its last step leaves
+    with pytest.raises(ResultError, match="not a bearstudy result"):
+        open_result(stale)
+    alive = tmp_path / f".run.zarr.tmp-{os.getpid() + 0}-cafecafe"
+    alive.mkdir()
+    assert sweep_stale(tmp_path / "run.zarr") == [stale]
+    assert alive.exists() and not stale.exists()
+
+
+def _kill_when(proc: subprocess.Popen, ready, timeout: float = 120.0) -> bool:
+    """SIGKILL the process group of ``proc`` as soon as ``ready()``; False if it finished first."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if ready():
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+            return True
+        if proc.poll() is not None:
+            return False
+        time.sleep(0.002)
+    os.killpg(proc.pid, signal.SIGKILL)
+    raise AssertionError("the process never reached the point to kill it at")
+
+
+def test_cli_killed_while_writing_leaves_nothing_complete_and_rerun_finishes(tmp_path):
+    out = tmp_path / "run.zarr"
+    cmd = [sys.executable, "-m", "bearstudy.cli", "simulate", "--duration", "0.06", "--settle", "0.01",
+           "--sample-rate", "400000", "--no-progress", "--out", str(out)]
+    for _attempt in range(3):
+        proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        if _kill_when(proc, lambda: any(tmp_path.glob(".run.zarr.tmp-*/zarr.json"))):
+            break
+        shutil.rmtree(out, ignore_errors=True)
+    else:
+        pytest.fail("could not catch the CLI in the middle of writing")
+    assert not out.exists()
+    with pytest.raises(ResultError):
+        open_result(out)
+    for tmp in tmp_path.glob(".run.zarr.tmp-*"):  # what is left never reads as a result
+        with pytest.raises(ResultError):
+            open_result(tmp)
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert open_result(out).sizes["time"] == 20000
+    assert not list(tmp_path.glob(".run.zarr.tmp-*"))  # the rerun swept the dead writer's temporary
+
+
+def test_workflow_job_killed_while_writing_leaves_nothing_and_rerun_finishes(tmp_path):
+    work = copy_workflow(tmp_path / "w")
+    cfg = (work / ".test" / "config.yaml").read_text().replace(
+        "solver: {duration: 0.04, settle: 0.01}",
+        "solver: {duration: 0.06, settle: 0.01, sample_rate: 400000}")
+    (work / "kill.yaml").write_text(cfg)
+    target = Path("results/runs/validation/consistent_base.zarr")
+    runs = work / target.parent
+    cmd = [SNAKEMAKE, "-j1", "--configfile", "kill.yaml", str(target)]
+    for _attempt in range(3):
+        proc = subprocess.Popen(cmd, cwd=work, start_new_session=True, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        if _kill_when(proc, lambda: any(runs.glob(".consistent_base.zarr.tmp-*/zarr.json"))):
+            break
+        shutil.rmtree(work / target, ignore_errors=True)
+    else:
+        pytest.fail("could not catch the job in the middle of writing")
+    assert not (work / target).exists()
+    snakemake(work, "--unlock", config="kill.yaml")
+    snakemake(work, "-j1", str(target), config="kill.yaml")
+    assert open_result(work / target).sizes["time"] == 20000
+    assert not list(runs.glob(".consistent_base.zarr.tmp-*"))

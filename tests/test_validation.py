@@ -1,0 +1,154 @@
+"""Input validation from one definition (bearstudy.FIELDS) for the API, the CLI and the workflow
+config: every bad value names the field, the value and the allowed range."""
+
+import math
+import subprocess
+import sys
+
+import pytest
+import yaml
+from conftest import ROOT
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bearstudy import FIELDS, ParameterError, Params, SolverSettings, simulate
+from bearstudy.study import ConfigError, plan
+
+NUMERIC = {name: f for name, f in FIELDS.items() if f.choices is None}
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"speed": -1}, r"speed = -1 is invalid: allowed is a finite number >= 0"),
+    ({"m_in": 0.0}, r"m_in = 0.0 is invalid: allowed is a finite number > 0"),
+    ({"load": float("nan")}, r"load = nan is invalid"),
+    ({"load": float("inf")}, r"load = inf is invalid: allowed is a finite number"),
+    ({"gravity": -0.5}, r"gravity = -0.5 is invalid"),
+    ({"rho": -7810.0}, r"rho = -7810.0 is invalid: allowed is a finite number > 0"),
+    ({"I_c": 0.0}, r"I_c = 0.0 is invalid"),
+    ({"k_i": 0.0}, r"k_i = 0.0 is invalid"),
+    ({"Z": 30}, r"Z = 30 is invalid: 30 rollers .* do not fit"),
+    ({"Z": 12.5}, r"Z = 12.5 is invalid: allowed is an integer"),
+    ({"r_r": 3.0e-3}, r"no radial clearance"),
+    ({"r_m": 0.03}, r"allowed is r_i < r_m < r_o"),
+    ({"speed": "fast"}, r"speed = 'fast' is invalid: allowed is a finite number"),
+    ({"friction_sign": "backwards"}, r"friction_sign = 'backwards' is invalid: allowed is one of"),
+])
+def test_parameter_errors_name_field_value_and_range(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        Params(**kwargs)
+
+
+def test_unknown_key_gets_did_you_mean():
+    with pytest.raises(ParameterError, match="unknown parameter 'sped'; did you mean 'speed'"):
+        Params.from_dict({"sped": 3000})
+    with pytest.raises(ParameterError, match="did you mean 'duration'"):
+        simulate(duraton=0.1)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"settle": 1.0, "duration": 0.5}, r"settle = 1 s is invalid: allowed is 0 <= settle < duration"),
+    ({"sample_rate": 1.0, "duration": 0.5, "settle": 0.1}, r"at least 2 samples"),
+    ({"sample_rate": 1e7, "duration": 10.0, "settle": 0.0}, r"exceed the limit"),
+    ({"method": "euler"}, r"method = 'euler' is invalid: allowed is one of 'rk4', 'dp54', 'dop853'"),
+    ({"rtol": 0.0}, r"rtol = 0.0 is invalid"),
+    ({"max_steps": 1.5}, r"max_steps = 1.5 is invalid: allowed is an integer"),
+    ({"atol": {"angles": 1e-9}}, r"atol group 'angles' is unknown"),
+])
+def test_solver_setting_errors(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        SolverSettings(**kwargs)
+
+
+@given(st.sampled_from(sorted(NUMERIC)), st.floats(allow_nan=True, allow_infinity=True))
+@settings(max_examples=400, deadline=None)
+def test_field_check_accepts_exactly_its_range(name, value):
+    spec = NUMERIC[name]
+    inside = math.isfinite(value)
+    if spec.lo is not None:
+        inside = inside and (value > spec.lo if spec.lo_open else value >= spec.lo)
+    if spec.hi is not None:
+        inside = inside and (value < spec.hi if spec.hi_open else value <= spec.hi)
+    if spec.integer:
+        inside = inside and float(value).is_integer()
+    if inside:
+        assert spec.check(name, value) == value
+    else:
+        with pytest.raises(ParameterError) as err:
+            spec.check(name, value)
+        text = str(err.value)
+        assert text.startswith(f"{name} = ") and "is invalid: allowed is" in text
+
+
+@given(st.text(min_size=1, max_size=12).filter(lambda k: k not in FIELDS and k != "variant"))
+@settings(max_examples=100, deadline=None)
+def test_any_unknown_key_is_rejected(key):
+    with pytest.raises(ParameterError, match="unknown parameter"):
+        Params.from_dict({key: 1.0})
+
+
+def tiny():
+    return yaml.safe_load((ROOT / ".test" / "config.yaml").read_text())
+
+
+def test_the_shipped_configs_plan():
+    full = plan(yaml.safe_load((ROOT / "config.yaml").read_text()))
+    assert len(full["load_speed"].cases) >= 2 * 25  # at least 5 x 5, both variants
+    assert [c.coords["gravity"] for c in full["gravity"].cases.values()][:5] == [0.2, 0.6, 1, 3, 5]
+    assert all(not c.tolerate_divergence for c in full["mass_in"].cases.values()
+               if c.coords["variant"] == "consistent")
+    assert plan(tiny())["causes"].cases["budget"].solver["max_steps"] == 100
+
+
+@given(st.lists(st.floats(0.0, 100.0), min_size=1, max_size=6))
+@settings(max_examples=60, deadline=None)
+def test_grid_values_must_be_unique(values):
+    cfg = tiny()
+    cfg["studies"]["gravity"]["grid"]["gravity"] = values
+    labels = [repr(float(v)) for v in values]
+    if len(set(labels)) == len(labels):
+        assert len(plan(cfg)["gravity"].cases) == 2 * len(values)
+    else:
+        with pytest.raises(ConfigError, match=r"studies\.gravity\.grid\.gravity = .* must be unique"):
+            plan(cfg)
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda c: c["studies"]["gravity"]["grid"].update(gravity=[float("nan")]),
+     r"studies\.gravity\.grid\.gravity\[0\]: gravity = nan is invalid"),
+    (lambda c: c["studies"]["gravity"]["grid"].update(speed=[1000]),
+     r"studies\.gravity\.grid\.speed is invalid: this study's grid is \['gravity'\]"),
+    (lambda c: c["studies"]["load_speed"]["grid"].pop("load"),
+     r"studies\.load_speed\.grid\.load is missing"),
+    (lambda c: c["studies"]["mass_out"]["base"].update(r_m=0.03),
+     r"studies\.mass_out: r_i = .* allowed is r_i < r_m < r_o"),
+    (lambda c: c["solver"].update(sample_rat=20000),
+     r"solver\.sample_rat is unknown; did you mean 'sample_rate'\?"),
+    (lambda c: c["studies"]["validation"]["solver"].update(duration=0.005),
+     r"studies\.validation\.solver: settle = 0\.01 s is invalid"),
+    (lambda c: c["causes"].append({"name": "reference"}),
+     r"causes\[3\]\.name = 'reference' is invalid: the names must be unique"),
+    (lambda c: c["causes"].append({"name": "x", "set": {"lod": 3}}),
+     r"causes\[3\]\.set\.lod is unknown; did you mean 'load'\?"),
+    (lambda c: c.update(variants=[]), r"variants = \[\] is invalid"),
+])
+def test_config_errors_name_the_key(edit, match):
+    cfg = tiny()
+    edit(cfg)
+    with pytest.raises(ConfigError, match=match):
+        plan(cfg)
+
+
+def test_cli_bad_input_exits_2_with_one_line(tmp_path):
+    for args, text in ((["--speed", "-5"], "speed = -5.0 is invalid"),
+                       (["--set", "rho=-1"], "rho = -1.0 is invalid"),
+                       (["--set", "sped=1"], "did you mean 'speed'"),
+                       (["--duration", "0.1", "--settle", "0.2"], "settle = 0.2 s is invalid")):
+        proc = subprocess.run([sys.executable, "-m", "bearstudy.cli", "simulate", *args,
+                               "--out", str(tmp_path / "x.zarr")], capture_output=True, text=True)
+        assert proc.returncode == 2, (args, proc.stderr)
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and text in lines[0] and "allowed" in lines[0] or "did you mean" in lines[0]
+        assert not (tmp_path / "x.zarr").exists()
+    proc = subprocess.run([sys.executable, "-m", "bearstudy.cli", "--debug", "simulate", "--speed", "-5",
+                           "--out", str(tmp_path / "x.zarr")], capture_output=True, text=True)
+    assert proc.returncode != 0 and "Traceback" in proc.stderr

@@ -1,0 +1,185 @@
+"""The reproduction workflow end to end on the tiny config, its rerun semantics (dry runs),
+its lint, its config validation, and the notebook against its results."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from conftest import ROOT, copy_workflow, snakemake
+
+from bearstudy import open_result
+
+STUDY_DIMS = {"validation": ("variant",), "gravity": ("variant", "gravity"),
+              "load_speed": ("variant", "load", "speed"), "mass_out": ("variant", "m_out"),
+              "mass_in": ("variant", "m_in"), "causes": ("cause",)}
+FIGURES = ["fig4", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12"]
+
+
+def tiny_config() -> dict:
+    return yaml.safe_load((ROOT / ".test" / "config.yaml").read_text())
+
+
+def planned_jobs(proc) -> dict[str, int]:
+    """rule -> count from the 'Job stats' table of a dry run."""
+    text = proc.stdout + proc.stderr
+    if "Nothing to be done" in text:
+        return {}
+    table = text.split("Job stats:")[1].split("\n\n")[0]
+    jobs = {}
+    for line in table.splitlines()[3:]:
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] != "total":
+            jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def test_every_study_dataset_has_its_grid_units_and_finite_values(tiny_run):
+    cfg = tiny_config()
+    for study, dims in STUDY_DIMS.items():
+        ds = open_result(tiny_run / "results" / f"{study}.zarr")
+        assert tuple(d for d in ds.ptp.dims if d != "signal") == dims, study
+        if study == "causes":
+            assert list(ds.cause.values) == [c["name"] for c in cfg["causes"]]
+            continue
+        assert list(ds.variant.values) == cfg["variants"]
+        for dim, values in cfg["studies"][study].get("grid", {}).items():
+            np.testing.assert_array_equal(ds[dim].values, sorted(values))
+            assert ds[dim].attrs["units"] and ds[dim].attrs["long_name"]
+        for name, var in ds.data_vars.items():
+            assert "long_name" in var.attrs, (study, name)
+            if var.dtype.kind == "f" and name != "failure_time":
+                assert "units" in var.attrs, (study, name)
+        ok = ds.diverged == 0
+        assert bool(ok.sel(variant="consistent").all()), f"{study}: a default-model run diverged"
+        assert np.all(np.isfinite(ds.ptp.where(ok).values[np.broadcast_to(ok.values[..., None],
+                                                                          ds.ptp.shape)]))
+        assert np.all(np.isfinite(ds.ax_o.sel(variant="consistent").values))
+        assert ds.attrs["param_k_i"] == 6.02e9 and "solver_rtol" in ds.attrs
+
+
+def test_query_by_grid_value(tiny_run):
+    ls = open_result(tiny_run / "results" / "load_speed.zarr")
+    one = ls.cage_slip_rate.sel(variant="consistent", speed=3000, load=40)
+    run = open_result(tiny_run / "results" / "runs" / "load_speed" / "consistent_load40_speed3000.zarr")
+    assert float(one) == float(run.cage_slip_rate)
+
+
+def test_recorded_divergence_is_a_result_not_a_crash(tiny_run):
+    causes = open_result(tiny_run / "results" / "causes.zarr")
+    budget = causes.sel(cause="budget")
+    assert int(budget.diverged) == 1 and 0 < float(budget.failure_time) < 0.03
+    assert np.isnan(float(budget.ptp.sel(signal="ax_o")))
+    assert "step budget" in json.loads(causes.attrs["failures"])["budget"]
+    report = (tiny_run / "results" / "report.md").read_text()
+    assert "`causes/budget`" in report and "diverged at t =" in report
+
+
+def test_figures_tables_and_report_exist_and_are_well_formed(tiny_run):
+    res = tiny_run / "results"
+    for fig in FIGURES:
+        data = (res / "figures" / f"{fig}.png").read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, fig
+    t1 = pd.read_csv(res / "tables" / "table1.csv")
+    assert {"r_r", "k_i", "m_out", "speed"} <= set(t1["name"])
+    assert float(t1.set_index("name").loc["k_i", "value used"]) == 6.02e9
+    for table, dim in (("table2", "m_out [kg]"), ("table3", "m_in [kg]")):
+        df = pd.read_csv(res / "tables" / f"{table}.csv")
+        assert list(df[dim]) == ["5", "15", "decrease 5->15 [%]"]
+        assert np.all(np.isfinite(df["PTP, ours consistent"])) and (df["PTP, ours consistent"] > 0).all()
+        assert (res / "tables" / f"{table}.md").read_text().count("|") > 20
+    report = (res / "report.md").read_text()
+    for heading in ("## 1. Sect 3", "## 2. Sect 4.1", "## 3. Sect 4.2", "## 4. Sect 4.3",
+                    "## 5. Conclusions", "## 6. Magnitudes", "## 7. Runs that diverged"):
+        assert heading in report
+    for number in ("103.58", "79.95", "123.21", "72.42", "24.1", "133.6", "126.6", "66.9", "64.1"):
+        assert number in report, number
+    assert report.count("holds") >= 10
+    assert "nan" not in re.sub(r"n/a", "", report.lower().replace("nanoseconds", ""))
+
+
+def test_nothing_to_do_after_a_run(tiny_run):
+    assert planned_jobs(snakemake(tiny_run, "-n")) == {}
+
+
+def test_rerun_semantics(tiny_run, tmp_path):
+    """Editing one figure script re-renders only that figure; adding a grid value simulates only
+    the new case; a single figure target builds alone."""
+    work = copy_workflow(tmp_path / "w")
+    shutil.copytree(tiny_run / "results", work / "results")
+    shutil.copytree(tiny_run / ".snakemake", work / ".snakemake",
+                    ignore=shutil.ignore_patterns("locks", "log", "incomplete"))
+    assert planned_jobs(snakemake(work, "-n")) == {}
+
+    script = work / "workflow" / "scripts" / "plot_fig6.py"
+    script.write_text(script.read_text() + "# a comment: the code changed\n")
+    assert planned_jobs(snakemake(work, "-n")) == {"plot_fig6": 1, "all": 1}
+    script.write_text(script.read_text().replace("# a comment: the code changed\n", ""))
+
+    cfg = tiny_config()
+    cfg["studies"]["gravity"]["grid"]["gravity"].append(3.0)
+    (work / "more.yaml").write_text(yaml.safe_dump(cfg))
+    jobs = planned_jobs(snakemake(work, "-n", config="more.yaml"))
+    assert jobs["simulate_case"] == 2  # gravity 3 for both variants, nothing else
+    assert jobs["aggregate_study"] == 1 and "plot_fig7" not in jobs and "plot_fig4" not in jobs
+    assert {"plot_fig6", "write_report"} <= set(jobs)
+
+    fresh = copy_workflow(tmp_path / "fresh")
+    jobs = planned_jobs(snakemake(fresh, "-n", "results/figures/fig6.png"))
+    n_gravity = len(cfg["variants"]) * (len(cfg["studies"]["gravity"]["grid"]["gravity"]) - 1)
+    assert jobs == {"simulate_case": n_gravity, "aggregate_study": 1, "plot_fig6": 1}
+
+
+def test_lint_is_clean():
+    work = ROOT
+    proc = snakemake(work, "--lint", check=False)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "Lints for" not in proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda c: c["studies"]["gravity"]["grid"].update(gravity=[0.2, -1.0]),
+     r"studies\.gravity\.grid\.gravity\[1\]: gravity = -1\.0 is invalid: allowed is a finite number >= 0"),
+    (lambda c: c["studies"]["load_speed"]["grid"].update(speed=[0, 1000]),
+     r"studies\.load_speed\.speed = 0 is invalid: the studies need rotation"),
+    (lambda c: c["solver"].update(settle=0.05),
+     r"solver: settle = 0\.05 s is invalid: allowed is 0 <= settle < duration"),
+    (lambda c: c["params"].update(m_ot=5),
+     r"params\.m_ot is unknown; did you mean 'm_out'\?"),
+    (lambda c: c["studies"]["mass_in"]["grid"].update(m_in=[5, 5]),
+     r"non-unique elements|must be unique"),
+    (lambda c: c.update(variants=["consistent", "printed"]),
+     r"'printed' is not one of \['consistent', 'paper'\]"),
+])
+def test_bad_config_stops_before_any_job(tmp_path, edit, message):
+    work = copy_workflow(tmp_path / "w")
+    cfg = tiny_config()
+    edit(cfg)
+    (work / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    proc = snakemake(work, "-j1", config="bad.yaml", check=False)
+    assert proc.returncode != 0
+    assert re.search(message, proc.stdout + proc.stderr), proc.stdout + proc.stderr
+    assert not (work / "results").exists()
+
+
+def test_notebook_runs_against_the_results(tiny_run):
+    import nbformat
+    from nbclient import NotebookClient
+
+    nb = nbformat.read(ROOT / "notebooks" / "explore.ipynb", as_version=4)
+    import os
+
+    os.environ["BEARSTUDY_RESULTS"] = str(tiny_run / "results")
+    try:
+        NotebookClient(nb, timeout=300, kernel_name="python3",
+                       resources={"metadata": {"path": str(ROOT / "notebooks")}}).execute()
+    finally:
+        del os.environ["BEARSTUDY_RESULTS"]
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    assert any("cage slip rate" in str(o) for o in outputs)

@@ -1,0 +1,19 @@
+REPORT_STUDIES = ["validation", "gravity", "load_speed", "mass_out", "mass_in", "causes"]
+
+
+rule write_report:
+    """results/report.md: every number and trend of the paper beside ours, for each variant."""
+    input:
+        **{name: study_store(name) for name in REPORT_STUDIES},
+        measured=measured_input(),
+    output:
+        report(f"{RESULTS}/report.md", caption="../report/report.rst", category="Report"),
+    params:
+        studies=REPORT_STUDIES,
+        measured=config.get("measured"),
+    log:
+        f"{RESULTS}/logs/report.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/report.tsv"
+    script:
+        "../scripts/write_report.py"
