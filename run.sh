@@ -24,7 +24,9 @@ case "$job" in
     ;;
   reproduce)
     PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake -j"${JOBS:-2}" "$@"
-    PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake --report results/report.html
+    if [ $# -eq 0 ]; then  # the whole run: also Snakemake's browsable report
+      PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake --report results/report.html
+    fi
     ;;
   bench)
     .venv/bin/python benchmarks/speed.py "$@"

@@ -29,7 +29,7 @@ def copy_workflow(dest: Path) -> Path:
 
 def snakemake(workdir: Path, *args: str, config: str = ".test/config.yaml", check: bool = True,
               timeout: float = 600) -> subprocess.CompletedProcess:
-    cmd = [SNAKEMAKE, "--configfile", config, *args]
+    cmd = [SNAKEMAKE, *args, "--configfile", config]  # --configfile takes every value after it
     proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=timeout,
                           env={**os.environ, "PYTHONHASHSEED": "0"})
     if check and proc.returncode != 0:

@@ -118,7 +118,7 @@ def test_workflow_job_killed_while_writing_leaves_nothing_and_rerun_finishes(tmp
     (work / "kill.yaml").write_text(cfg)
     target = Path("results/runs/validation/consistent_base.zarr")
     runs = work / target.parent
-    cmd = [SNAKEMAKE, "-j1", "--configfile", "kill.yaml", str(target)]
+    cmd = [SNAKEMAKE, "-j1", str(target), "--configfile", "kill.yaml"]
     for _attempt in range(3):
         proc = subprocess.Popen(cmd, cwd=work, start_new_session=True, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)

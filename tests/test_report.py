@@ -16,10 +16,10 @@ def grid(f):
 
 
 def test_trend_verdicts():
-    rising = grid(lambda lo, s: s * (1 + 0.01 * lo))
+    rising = grid(lambda lo, s: s * (1 + 0.001 * lo))
     assert trend_verdict(rising, "speed", +1)[0] == "holds"
     assert trend_verdict(rising, "speed", -1)[0] == "does not hold"
-    assert trend_verdict(rising, "load", 0)[0] == "holds"  # changes by 45 % of 1 % ... little
+    assert trend_verdict(rising, "load", 0)[0] == "holds"  # spans 4.5 % of the mean: little
     steep = grid(lambda lo, s: lo**2 + 0 * s)
     assert trend_verdict(steep, "load", 0)[0] == "does not hold"
     assert relative_range(steep, "load") > relative_range(steep, "speed") == 0

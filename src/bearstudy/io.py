@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import shutil
 import uuid
+import warnings
 from pathlib import Path
 
 import xarray as xr
@@ -75,7 +76,9 @@ def open_result(path: str | os.PathLike, load: bool = True) -> xr.Dataset:
     if not path.exists():
         raise ResultError(f"{path}: no such result store")
     try:
-        ds = xr.open_zarr(path, consolidated=False)
+        with warnings.catch_warnings():  # snakemake's timestamp file inside a directory() output
+            warnings.filterwarnings("ignore", message=".*snakemake_timestamp.*")
+            ds = xr.open_zarr(path, consolidated=False)
         if load:
             ds = ds.load()
     except Exception as exc:  # zarr/xarray raise many kinds here; the user needs one message

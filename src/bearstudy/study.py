@@ -59,8 +59,9 @@ class Case:
     description: str = ""
 
     def to_spec(self) -> dict[str, Any]:
-        """A JSON-able dict: what the workflow passes to a job (and tracks for reruns)."""
-        return asdict(self)
+        """A JSON-able dict: what the workflow passes to a job, with its keys sorted, so that
+        the order of the keys in a config file does not make snakemake rerun a case."""
+        return json.loads(json.dumps(asdict(self), sort_keys=True))
 
     @classmethod
     def from_spec(cls, spec: Mapping[str, Any]) -> Case:
@@ -90,7 +91,8 @@ def _check_mapping(path: str, value: Any) -> dict[str, Any]:
     return dict(value)
 
 
-def _check_params(path: str, values: dict[str, Any]) -> Params:
+def _check_values(path: str, values: dict[str, Any]) -> None:
+    """Each key known and each value in its range, the key path in the message."""
     for key, value in values.items():
         if key == "variant":
             continue
@@ -104,6 +106,10 @@ def _check_params(path: str, values: dict[str, Any]) -> Params:
             FIELDS[key].check(key, value)
         except ParameterError as err:
             raise ConfigError(f"{path}.{err}") from None
+
+
+def _check_params(path: str, values: dict[str, Any]) -> Params:
+    _check_values(path, values)
     try:
         params = Params.from_dict(values)
     except ParameterError as err:
@@ -172,6 +178,7 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
     common_params = _check_mapping("params", config.get("params"))
     if "variant" in common_params:
         raise ConfigError("params.variant is invalid here: list the variants under 'variants'")
+    _check_values("params", common_params)
     common_solver = _check_mapping("solver", config.get("solver"))
     _check_solver("solver", common_solver)
     studies_cfg = _check_mapping("studies", config.get("studies"))

@@ -6,6 +6,8 @@ rule aggregate_study:
         directory(f"{RESULTS}/{{study}}.zarr"),
     params:
         specs=study_specs,
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/aggregate/{{study}}.log",
     benchmark:

@@ -55,3 +55,14 @@ def all_outputs():
         + [f"{RESULTS}/tables/{t}.{ext}" for t in TABLES for ext in ("csv", "md")]
         + [f"{RESULTS}/report.md"]
     )
+
+
+FIGURE_OPTIONS = {
+    "fig4": {"window": config["fig_window"], "measured": config.get("measured")},
+    "fig11": {"window": config["fig_window"]},
+    "fig12": {"window": config["fig_window"]},
+}
+
+
+def figure_png(fig):
+    return report(f"{RESULTS}/figures/{fig}.png", caption=f"../report/{fig}.rst", category="Figures")

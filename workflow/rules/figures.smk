@@ -1,15 +1,6 @@
 # One rule and one script per figure, so that editing a figure's script re-renders only that
 # figure.  (A loop over the figures would be shorter, but a rule defined in a loop binds its
 # script late: every rule would run the last figure's script.)
-FIGURE_OPTIONS = {
-    "fig4": {"window": config["fig_window"], "measured": config.get("measured")},
-    "fig11": {"window": config["fig_window"]},
-    "fig12": {"window": config["fig_window"]},
-}
-
-
-def figure_png(fig):
-    return report(f"{RESULTS}/figures/{fig}.png", caption=f"../report/{fig}.rst", category="Figures")
 
 
 rule plot_fig4:
@@ -20,6 +11,8 @@ rule plot_fig4:
         figure_png("fig4"),
     params:
         options=FIGURE_OPTIONS.get("fig4", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig4.log",
     benchmark:
@@ -35,6 +28,8 @@ rule plot_fig6:
         figure_png("fig6"),
     params:
         options=FIGURE_OPTIONS.get("fig6", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig6.log",
     benchmark:
@@ -50,6 +45,8 @@ rule plot_fig7:
         figure_png("fig7"),
     params:
         options=FIGURE_OPTIONS.get("fig7", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig7.log",
     benchmark:
@@ -65,6 +62,8 @@ rule plot_fig8:
         figure_png("fig8"),
     params:
         options=FIGURE_OPTIONS.get("fig8", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig8.log",
     benchmark:
@@ -80,6 +79,8 @@ rule plot_fig9:
         figure_png("fig9"),
     params:
         options=FIGURE_OPTIONS.get("fig9", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig9.log",
     benchmark:
@@ -95,6 +96,8 @@ rule plot_fig10:
         figure_png("fig10"),
     params:
         options=FIGURE_OPTIONS.get("fig10", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig10.log",
     benchmark:
@@ -110,6 +113,8 @@ rule plot_fig11:
         figure_png("fig11"),
     params:
         options=FIGURE_OPTIONS.get("fig11", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig11.log",
     benchmark:
@@ -125,6 +130,8 @@ rule plot_fig12:
         figure_png("fig12"),
     params:
         options=FIGURE_OPTIONS.get("fig12", {}),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/figures/fig12.log",
     benchmark:

@@ -11,6 +11,8 @@ rule write_report:
     params:
         studies=REPORT_STUDIES,
         measured=config.get("measured"),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/report.log",
     benchmark:

@@ -4,6 +4,8 @@ rule simulate_case:
         directory(f"{RESULTS}/runs/{{study}}/{{case}}.zarr"),
     params:
         spec=case_spec,
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/simulate/{{study}}/{{case}}.log",
     benchmark:

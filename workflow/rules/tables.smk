@@ -7,6 +7,8 @@ rule make_table:
         md=f"{RESULTS}/tables/{{table}}.md",
     wildcard_constraints:
         table="|".join(TABLES),
+    conda:
+        "../envs/bearstudy.yaml"
     log:
         f"{RESULTS}/logs/tables/{{table}}.log",
     benchmark:
