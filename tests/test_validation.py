@@ -11,7 +11,8 @@ from conftest import ROOT
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bearstudy import FIELDS, ParameterError, Params, SolverSettings, simulate
+from bearstudy import FIELDS, VARIANTS, ParameterError, Params, SolverSettings, simulate
+from bearstudy.simulate import SOLVER_FIELDS
 from bearstudy.study import ConfigError, plan
 
 NUMERIC = {name: f for name, f in FIELDS.items() if f.choices is None}
@@ -152,3 +153,35 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "bearstudy.cli", "--debug", "simulate", "--speed", "-5",
                            "--out", str(tmp_path / "x.zarr")], capture_output=True, text=True)
     assert proc.returncode != 0 and "Traceback" in proc.stderr
+
+
+def test_schema_defaults_are_the_package_defaults():
+    """One definition: the schema's solver defaults are SolverSettings', its choices FIELDS'."""
+    from dataclasses import fields
+
+    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    solver = schema["properties"]["solver"]["properties"]
+    defaults = {f.name: f.default for f in fields(SolverSettings) if f.name != "atol"}
+    assert set(solver) - {"atol"} == set(defaults)
+    for name, value in defaults.items():
+        assert solver[name]["default"] == value, name
+        assert solver[name]["description"], name
+    assert solver["method"]["enum"] == list(SOLVER_FIELDS["method"].choices)
+    assert schema["properties"]["variants"]["items"]["enum"] == list(VARIANTS)
+
+    def walk(node, path):
+        if isinstance(node, dict):
+            if "properties" in node:
+                for key, sub in node["properties"].items():
+                    assert "description" in sub or "$ref" in sub, f"{path}.{key} has no description"
+                    assert "default" in sub or key in node.get("required", []) or "$ref" in sub, \
+                        f"{path}.{key} has no default"
+                    walk(sub, f"{path}.{key}")
+            for key in ("items", "$defs"):
+                if key in node:
+                    walk(node[key], f"{path}[{key}]")
+            if "$defs" in node:
+                for key, sub in node["$defs"].items():
+                    walk(sub, f"{path}.{key}")
+
+    walk(schema, "config")

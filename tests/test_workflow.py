@@ -135,6 +135,44 @@ def test_rerun_semantics(tiny_run, tmp_path):
     assert jobs == {"simulate_case": n_gravity, "aggregate_study": 1, "plot_fig6": 1}
 
 
+def test_measured_signal_is_overlaid_and_reported(tiny_run, tmp_path):
+    work = copy_workflow(tmp_path / "w")
+    shutil.copytree(tiny_run / "results", work / "results")
+    shutil.copytree(tiny_run / ".snakemake", work / ".snakemake",
+                    ignore=shutil.ignore_patterns("locks", "log", "incomplete"))
+    t = np.arange(400) / 20000
+    pd.DataFrame({"time": t, "ax": 50 * np.sin(2 * np.pi * 267 * t), "ay": 30 * np.cos(2 * np.pi * 50 * t)}
+                 ).to_csv(work / "measured.csv", index=False)
+    cfg = tiny_config()
+    cfg["measured"] = "measured.csv"
+    (work / "m.yaml").write_text(yaml.safe_dump(cfg))
+    jobs = planned_jobs(snakemake(work, "-n", config="m.yaml"))
+    assert jobs == {"plot_fig4": 1, "write_report": 1, "all": 1}
+    before = (work / "results" / "figures" / "fig4.png").read_bytes()
+    snakemake(work, "-j1", config="m.yaml")
+    assert (work / "results" / "figures" / "fig4.png").read_bytes() != before
+    assert "measured (config)" in (work / "results" / "report.md").read_text()
+
+
+def test_default_model_fault_fails_its_job_and_leaves_no_output(tmp_path):
+    work = copy_workflow(tmp_path / "w")
+    cfg = tiny_config()
+    cfg["studies"]["gravity"]["solver"] = {"max_steps": 50}
+    (work / "f.yaml").write_text(yaml.safe_dump(cfg))
+    target = "results/runs/gravity/consistent_gravity1.zarr"
+    proc = snakemake(work, "-j1", target, config="f.yaml", check=False)
+    assert proc.returncode != 0
+    assert not (work / target).exists() and not list((work / target).parent.glob(".*tmp*"))
+    log = (work / "results" / "logs" / "simulate" / "gravity" / "consistent_gravity1.log").read_text()
+    assert "SimulationError" in log and "step budget" in log and "t = " in log
+
+
+def test_snakemake_html_report(tiny_run):
+    proc = snakemake(tiny_run, "--report", "results/report.html")
+    html = (tiny_run / "results" / "report.html").read_text(errors="replace")
+    assert proc.returncode == 0 and "fig6.png" in html and "Table 1" in html
+
+
 def test_lint_is_clean():
     work = ROOT
     proc = snakemake(work, "--lint", check=False)

@@ -56,14 +56,14 @@ class Field:
             return value
         if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
             raise fail()
+        if not math.isfinite(float(value)):  # before int(): int(inf) raises OverflowError
+            raise fail()
         if self.integer:
             if float(value) != int(value):
                 raise fail()
             value = int(value)
         else:
             value = float(value)
-        if not math.isfinite(value):
-            raise fail()
         if self.lo is not None and (value <= self.lo if self.lo_open else value < self.lo):
             raise fail()
         if self.hi is not None and (value >= self.hi if self.hi_open else value > self.hi):

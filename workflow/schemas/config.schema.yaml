@@ -6,6 +6,7 @@ description: >
   bearstudy.study.plan before any job runs.
 type: object
 additionalProperties: false
+required: [studies]
 properties:
   variants:
     description: >
@@ -26,17 +27,17 @@ properties:
     type: object
     default: {}
     properties:
-      duration: {type: number, description: "simulated time [s]"}
-      settle: {type: number, description: "time discarded before sampling [s], < duration"}
-      sample_rate: {type: number, description: "output sample rate [Hz]; the paper's tests used 20 kHz"}
-      method: {enum: [rk4, dp54, dop853], description: integrator}
-      rtol: {type: number, description: relative tolerance}
-      atol_scale: {type: number, description: factor on every absolute tolerance}
-      atol: {type: object, description: "absolute tolerance per state group (bearstudy.simulate.ATOL_GROUPS)"}
-      h: {type: number, description: "RK4 step [s]"}
-      max_step: {type: number, description: "largest adaptive step [s]"}
-      max_steps: {type: integer, description: "step budget per run; a run past it counts as diverged"}
-      initial: {enum: [equilibrium, zero], description: "initial state"}
+      duration: {type: number, default: 1.0, description: "simulated time [s]"}
+      settle: {type: number, default: 0.2, description: "time discarded before sampling [s], < duration"}
+      sample_rate: {type: number, default: 20000.0, description: "output sample rate [Hz]; the paper's tests used 20 kHz"}
+      method: {enum: [rk4, dp54, dop853], default: dop853, description: integrator}
+      rtol: {type: number, default: 1.0e-7, description: relative tolerance}
+      atol_scale: {type: number, default: 1.0, description: factor on every absolute tolerance}
+      atol: {type: object, default: {}, description: "absolute tolerance per state group (bearstudy.simulate.ATOL_GROUPS)"}
+      h: {type: number, default: 2.0e-7, description: "RK4 step [s]"}
+      max_step: {type: number, default: 1.0e-4, description: "largest adaptive step [s]"}
+      max_steps: {type: integer, default: 200000000, description: "step budget per run; past it a run fails (default model) or is recorded as diverged"}
+      initial: {enum: [equilibrium, zero], default: equilibrium, description: "initial state"}
   studies:
     description: The paper's studies; each has a base point, a grid and optional solver overrides.
     type: object
@@ -60,7 +61,7 @@ properties:
       required: [name]
       properties:
         name: {type: string, pattern: "^[A-Za-z0-9_]+$", description: "a word naming the change"}
-        description: {type: string, description: "what the change tests"}
+        description: {type: string, default: "", description: "what the change tests"}
         set: {type: object, default: {}, description: "parameter changes (bearstudy.FIELDS, or variant)"}
         solver: {type: object, default: {}, description: "solver changes (bearstudy.SolverSettings)"}
   measured:
@@ -80,7 +81,7 @@ $defs:
     additionalProperties: false
     default: {}
     properties:
-      description: {type: string, description: "why this grid"}
+      description: {type: string, default: "", description: "why this grid"}
       base: {type: object, default: {}, description: "parameter values for every case of the study"}
       grid: {type: object, default: {}, description: "parameter -> list of values (finite, unique)",
              additionalProperties: {type: array, minItems: 1, uniqueItems: true, items: {type: number}}}
