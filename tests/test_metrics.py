@@ -30,9 +30,10 @@ def test_metrics_scale_with_the_signal_and_kurtosis_does_not(x, c):
         assert M.kurtosis(x) >= 1.0 - 1e-9  # Pearson kurtosis >= 1 for any distribution
 
 
-def test_rms_of_tiny_signals_does_not_underflow():
+def test_tiny_signals_do_not_underflow():
     x = np.array([1e-200, -1e-200, 1e-200])
     assert M.rms(x) == pytest.approx(1e-200)
+    assert M.kurtosis(np.array([1.7e-92, 0.0])) == pytest.approx(1.0)  # found by hypothesis
 
 
 def test_kurtosis_of_sine_and_noise():

@@ -25,8 +25,14 @@ def rectified_mean(x: np.ndarray, axis: int = -1) -> np.ndarray:
 
 
 def kurtosis(x: np.ndarray, axis: int = -1) -> np.ndarray:
-    """Pearson kurtosis E[(x - mean)^4] / var^2 (3 for Gaussian noise, 1.5 for a sine)."""
-    return stats.kurtosis(x, axis=axis, fisher=True, bias=True) + 3.0
+    """Pearson kurtosis E[(x - mean)^4] / var^2 (3 for Gaussian noise, 1.5 for a sine).  The
+    deviations are scaled by their largest magnitude first (kurtosis does not change), so that
+    tiny signals do not underflow in the fourth power (NaN for a constant signal)."""
+    x = np.asarray(x, dtype=float)
+    dev = x - np.mean(x, axis=axis, keepdims=True)
+    scale = np.max(np.abs(dev), axis=axis, keepdims=True)
+    safe = np.where(scale > 0, scale, 1.0)
+    return stats.kurtosis(dev / safe, axis=axis, fisher=True, bias=True) + 3.0
 
 
 def slip_rate(pure: float, actual: np.ndarray) -> np.ndarray:

@@ -223,7 +223,7 @@ def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, f
             note = f"; {n_div} diverged runs left out" if n_div else ""
             row[f"ours {v} [%]"] = f"{_fmt(dx, 3)} at {_fmt(at, 2)} g ({_fmt(dy, 3)}){note}"
             row[f"vs paper, {v}"] = deviation(dx, claimed)
-            row[f"1 g smallest, {v}"] = ("n/a" if smallest is None else
+            row[f"1 g smallest, {v}"] = ("undetermined" if smallest is None else
                                          ("holds" if smallest else "does not hold"))
         rows.append(row)
     w(md_table(pd.DataFrame(rows)) + "\n")
