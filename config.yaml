@@ -83,7 +83,8 @@ causes:
   - name: ode45_defaults
     description: >
       DP5(4) with MATLAB ode45's default tolerances (rtol 1e-3, atol 1e-6 on every component,
-      so on micrometre deflections too); 0.1 s only, because it needs ~16 M steps per second
+      so on micrometre deflections too); 0.1 s only: past that its error grows and it needs
+      ~16 M steps per second
     solver:
       method: dp54
       rtol: 1.0e-3
@@ -92,6 +93,25 @@ causes:
       duration: 0.1
       settle: 0.05
       max_steps: 3000000
+
+  - name: ode45_atol_100nm
+    description: as ode45_defaults but atol 1e-7 on every component (100 nm on deflections)
+    solver:
+      method: dp54
+      rtol: 1.0e-3
+      atol: {spin_angle: 1.0e-7, angle: 1.0e-7, displacement: 1.0e-7, spin_speed: 1.0e-7,
+             angular_speed: 1.0e-7, velocity: 1.0e-7}
+      duration: 0.1
+      settle: 0.05
+  - name: ode45_atol_1nm
+    description: as ode45_defaults but atol 1e-9 on every component (the loose rtol 1e-3 alone)
+    solver:
+      method: dp54
+      rtol: 1.0e-3
+      atol: {spin_angle: 1.0e-9, angle: 1.0e-9, displacement: 1.0e-9, spin_speed: 1.0e-9,
+             angular_speed: 1.0e-9, velocity: 1.0e-9}
+      duration: 0.1
+      settle: 0.05
 
 # Optional measured signal for Fig 4: CSV with columns time [s], ax, ay [m s-2].
 measured: null
