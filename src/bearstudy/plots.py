@@ -20,11 +20,13 @@ from . import paper  # noqa: E402
 VARIANT_STYLE = {"consistent": {"ls": "-", "marker": "o"}, "paper": {"ls": "--", "marker": "s", "alpha": 0.8}}
 
 
-def label(da: xr.DataArray) -> str:
-    """'long name [units]' from a variable's attributes."""
+def label(da: xr.DataArray, width: int = 42) -> str:
+    """'long name [units]' from a variable's attributes, wrapped to fit beside an axis."""
+    import textwrap
+
     name = da.attrs.get("long_name", da.name)
     units = da.attrs.get("units", "")
-    return f"{name} [{units}]" if units else str(name)
+    return textwrap.fill(f"{name} [{units}]" if units else str(name), width)
 
 
 def _window(da: xr.DataArray, window: float) -> xr.DataArray:
