@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from bearstudy import metrics as M
 
-signals = hnp.arrays(np.float64, st.integers(2, 300), elements=st.floats(-1e6, 1e6))
+signals = hnp.arrays(np.float64, st.integers(2, 300), elements=st.floats(-1e6, 1e6, allow_subnormal=False))
 
 
 @given(signals)
@@ -23,6 +23,7 @@ def test_ptp_rms_rm_properties(x):
 @given(signals, st.floats(1e-3, 1e3))
 @settings(max_examples=200, deadline=None)
 def test_metrics_scale_with_the_signal_and_kurtosis_does_not(x, c):
+    assume(np.all((x == 0) | (np.abs(x) > 1e-250)))  # c * x stays a normal float
     assert M.rms(c * x) == pytest.approx(c * M.rms(x), rel=1e-9, abs=1e-300)
     assert M.ptp(c * x) == pytest.approx(c * M.ptp(x), rel=1e-9)
     if np.std(x) > 1e-3 * (np.max(np.abs(x)) + 1e-300):
