@@ -22,6 +22,12 @@ class ParameterError(ValueError):
     """A parameter is out of its allowed range, of the wrong type, or unknown."""
 
 
+def did_you_mean(key: str, known: Any) -> str:
+    """'; did you mean 'x'?' for the closest known name, or '' when none is close."""
+    near = difflib.get_close_matches(key, sorted(known), n=1)
+    return f"; did you mean {near[0]!r}?" if near else ""
+
+
 @dataclass(frozen=True)
 class Field:
     unit: str
@@ -211,8 +217,7 @@ class Params:
         unknown = [key for key in values if key not in FIELDS]
         if unknown:
             key = unknown[0]
-            near = difflib.get_close_matches(key, list(FIELDS) + ["variant"], n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else f"; known are {', '.join(FIELDS)}"
+            hint = did_you_mean(key, [*FIELDS, "variant"]) or f"; known are {', '.join(FIELDS)}"
             raise ParameterError(f"unknown parameter {key!r}{hint}")
         merged: dict[str, Any] = {}
         if variant is not None:

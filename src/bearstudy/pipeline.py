@@ -13,8 +13,8 @@ from typing import Any
 
 import xarray as xr
 
-from .io import open_result, write_result
-from .study import CAUSES, STUDIES, Case, Study, aggregate, run_case
+from .io import atomic_path, open_result, write_result
+from .study import Case, Study, aggregate, run_case, study_dims
 
 log = logging.getLogger("bearstudy")
 
@@ -58,9 +58,8 @@ def simulate_case(spec: Mapping[str, Any], output: str, log_path: str | None = N
 
 
 def study_from_specs(name: str, specs: Sequence[Mapping[str, Any]]) -> Study:
-    dims = ("cause",) if name == CAUSES else ("variant", *STUDIES[name])
     cases = [Case.from_spec(s) for s in specs]
-    return Study(name, dims, {c.name: c for c in cases})
+    return Study(name, study_dims(name), {c.name: c for c in cases})
 
 
 def aggregate_study(name: str, specs: Sequence[Mapping[str, Any]], inputs: Sequence[str], output: str,
@@ -116,14 +115,8 @@ def write_report(inputs: Mapping[str, str], output: str, log_path: str | None = 
 
     with logged(log_path, "report"):
         studies: dict[str, xr.Dataset] = {name: open_result(p) for name, p in inputs.items()}
-        measured_ptp = None
-        if measured:
-            df = plots.read_measured(measured)
-            measured_ptp = (float(df.ax.max() - df.ax.min()), float(df.ay.max() - df.ay.min()))
+        measured_ptp = plots.measured_ptp(plots.read_measured(measured)) if measured else None
         text = report.build_report(studies, measured_ptp)
-        path = Path(output)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
+        with atomic_path(output) as tmp:
+            tmp.write_text(text)
 

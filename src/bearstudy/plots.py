@@ -15,7 +15,10 @@ import pandas as pd  # noqa: E402
 import xarray as xr  # noqa: E402
 from scipy import signal as sps  # noqa: E402
 
+from . import metrics as M  # noqa: E402
 from . import paper  # noqa: E402
+from .io import atomic_path  # noqa: E402
+from .study import variants_of  # noqa: E402
 
 VARIANT_STYLE = {"consistent": {"ls": "-", "marker": "o"}, "paper": {"ls": "--", "marker": "s", "alpha": 0.8}}
 
@@ -32,10 +35,6 @@ def label(da: xr.DataArray, width: int = 42) -> str:
 def _window(da: xr.DataArray, window: float) -> xr.DataArray:
     t0 = float(da.time[0])
     return da.sel(time=slice(t0, t0 + window))
-
-
-def _variants(ds: xr.Dataset) -> list[str]:
-    return [str(v) for v in ds.variant.values]
 
 
 def _note_diverged(ax, ds: xr.Dataset, variant: str) -> None:
@@ -56,11 +55,16 @@ def read_measured(path: str | os.PathLike) -> pd.DataFrame:
     return df
 
 
+def measured_ptp(measured: pd.DataFrame) -> tuple[float, float]:
+    """PTP of the measured x and y accelerations."""
+    return float(M.ptp(measured.ax.values)), float(M.ptp(measured.ay.values))
+
+
 def fig4(ds: xr.Dataset, window: float = 0.1, measured: pd.DataFrame | None = None) -> plt.Figure:
     """Sect 3, Figs 4-5: x and y acceleration of the pedestal at the validation point, their
     spectra with the shaft, cage and roller-pass frequencies, and PTP against the paper's."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), constrained_layout=True)
-    main = "consistent" if "consistent" in _variants(ds) else _variants(ds)[0]
+    main = "consistent" if "consistent" in variants_of(ds) else variants_of(ds)[0]
     run = ds.sel(variant=main)
     freqs = {k[len("frequency_"):]: float(v) for k, v in ds.attrs.items() if k.startswith("frequency_")}
     for row, (var, axis) in enumerate((("ax_o", "x"), ("ay_o", "y"))):
@@ -82,25 +86,25 @@ def fig4(ds: xr.Dataset, window: float = 0.1, measured: pd.DataFrame | None = No
             f, p = sps.periodogram(full - full.mean(), fs=fs, window="hann", scaling="spectrum")
             axes[0, 1].loglog(f[1:], np.sqrt(2 * p[1:]), lw=0.6, label=f"{axis} ({main})")
     spec = axes[0, 1]
-    for ax in (axes[0, 1],):
-        colors = ("k", "tab:green", "tab:red", "tab:purple")
-        for (name, f0), color in zip(freqs.items(), colors, strict=False):
-            ax.axvline(f0, color=color, ls=":", lw=1, label=f"{name} {f0:.1f} Hz")
-        ax.set_xlim(5.0, None)
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel(f"amplitude spectrum [{run['ax_o'].attrs.get('units', '')}]")
-        ax.set_title("spectrum, with shaft, cage and roller-pass frequencies")
-        ax.legend(fontsize=7)
-    if spec.lines == []:
+    has_spectrum = bool(spec.lines)
+    colors = ("k", "tab:green", "tab:red", "tab:purple")
+    for (name, f0), color in zip(freqs.items(), colors, strict=False):
+        spec.axvline(f0, color=color, ls=":", lw=1, label=f"{name} {f0:.1f} Hz")
+    spec.set_xlim(5.0, None)
+    spec.set_xlabel("frequency [Hz]")
+    spec.set_ylabel(f"amplitude spectrum [{run['ax_o'].attrs.get('units', '')}]")
+    spec.set_title("spectrum, with shaft, cage and roller-pass frequencies")
+    spec.legend(fontsize=7)
+    if not has_spectrum:
         spec.text(0.5, 0.5, "no spectrum: the run diverged", transform=spec.transAxes, ha="center")
     # PTP beside the paper's simulated and measured values (Sect 3)
     ax = axes[1, 1]
     rows = {f"ours, {v}": [float(ds.ptp.sel(variant=v, signal=s)) for s in ("ax_o", "ay_o")]
-            for v in _variants(ds)}
+            for v in variants_of(ds)}
     rows["paper, simulated"] = [paper.VALIDATION_PTP["simulated"][a] for a in "xy"]
     rows["paper, measured"] = [paper.VALIDATION_PTP["measured"][a] for a in "xy"]
     if measured is not None:
-        rows["measured (config)"] = [float(np.ptp(measured.ax)), float(np.ptp(measured.ay))]
+        rows["measured (config)"] = measured_ptp(measured)
     x = np.arange(2)
     width = 0.8 / len(rows)
     for k, (name, vals) in enumerate(rows.items()):
@@ -119,7 +123,7 @@ def fig6(ds: xr.Dataset) -> plt.Figure:
     """Sect 4.1, Fig 6: PTP, RMS, RM and K of the pedestal acceleration against gravity."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
     for ax, metric in zip(axes.flat, ("ptp", "rms", "rm", "kurtosis"), strict=True):
-        for variant in _variants(ds):
+        for variant in variants_of(ds):
             for sig, color in (("ax_o", "tab:blue"), ("ay_o", "tab:orange")):
                 da = ds[metric].sel(variant=variant, signal=sig)
                 ax.plot(ds.gravity, da, color=color, label=f"{sig}, {variant}", **VARIANT_STYLE[variant])
@@ -136,7 +140,7 @@ def fig6(ds: xr.Dataset) -> plt.Figure:
 def grid_figure(ds: xr.Dataset, var: str, title: str, signal: str | None = None) -> plt.Figure:
     """Figs 7-10: one metric over the load x speed grid, against speed (a line per load) and
     against load (a line per speed), a row per model variant."""
-    variants = _variants(ds)
+    variants = variants_of(ds)
     fig, axes = plt.subplots(len(variants), 2, figsize=(11, 3.6 * len(variants)),
                              constrained_layout=True, squeeze=False)
     da_all = ds[var] if signal is None else ds[var].sel(signal=signal)
@@ -175,7 +179,7 @@ def fig10(ds: xr.Dataset) -> plt.Figure:
 
 def mass_figure(ds: xr.Dataset, dim: str, var: str, title: str, window: float) -> plt.Figure:
     """Figs 11-12: a ring's x acceleration for each mass, the default model."""
-    main = "consistent" if "consistent" in _variants(ds) else _variants(ds)[0]
+    main = "consistent" if "consistent" in variants_of(ds) else variants_of(ds)[0]
     n = ds.sizes[dim]
     fig, axes = plt.subplots(n, 1, figsize=(9, 2.2 * n + 0.8), sharex=True, constrained_layout=True,
                              squeeze=False)
@@ -205,11 +209,6 @@ FIGURES: Mapping[str, object] = {"fig4": fig4, "fig6": fig6, "fig7": fig7, "fig8
 
 def save(fig: plt.Figure, path: str | os.PathLike, dpi: int = 120) -> None:
     """Write a PNG atomically (temporary name, then rename) and close the figure."""
-    from pathlib import Path
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=dpi)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi)
     plt.close(fig)
-    os.replace(tmp, path)

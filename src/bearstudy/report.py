@@ -10,7 +10,6 @@ import json
 import math
 import os
 from collections.abc import Mapping
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -18,15 +17,13 @@ import xarray as xr
 from scipy import stats
 
 from . import paper
+from .io import atomic_path
 from .params import FIELDS
+from .study import variants_of
 
 GAP_FACTOR = 2.0  # a magnitude that differs from the paper's by more than this is investigated
 TREND_RHO = 0.5  # |mean Spearman rho| needed for "increases" / "decreases"
 LITTLE_CHANGE = 0.2  # "changes little": relative range below this
-
-
-def _variants(ds: xr.Dataset) -> list[str]:
-    return [str(v) for v in ds.variant.values] if "variant" in ds.dims else []
 
 
 def _fmt(x: float, digits: int = 4) -> str:
@@ -51,11 +48,8 @@ def write_table(df: pd.DataFrame, csv_path: str | os.PathLike, md_path: str | os
                 title: str = "") -> None:
     for path, text in ((csv_path, df.to_csv(index=False)),
                        (md_path, (f"# {title}\n\n" if title else "") + md_table(df) + "\n")):
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            tmp.write_text(text)
 
 
 # ---------------------------------------------------------------------------- tables
@@ -85,7 +79,7 @@ def table_mass(ds: xr.Dataset, dim: str, signal: str, printed: Mapping[float, tu
         p = printed.get(v)
         row["PTP, the paper"] = p[0] if p else np.nan
         row["RMS, the paper"] = p[1] if p else np.nan
-        for variant in _variants(ds):
+        for variant in variants_of(ds):
             sel = {dim: v, "variant": variant, "signal": signal}
             row[f"PTP, ours {variant}"] = float(ds.ptp.sel(sel))
             row[f"RMS, ours {variant}"] = float(ds.rms.sel(sel))
@@ -164,7 +158,7 @@ def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, f
     val, grav, ls = studies["validation"], studies["gravity"], studies["load_speed"]
     mout, minn = studies["mass_out"], studies["mass_in"]
     causes = studies.get("causes")
-    variants = _variants(val)
+    variants = variants_of(val)
     out: list[str] = []
     w = out.append
     w("# bearstudy against the paper\n")
@@ -276,7 +270,7 @@ def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, f
         mass_tables[dim] = (ds, sig, printed)
         w(f"### {name}\n")
         w(md_table(df.round(4)) + "\n")
-        for v in _variants(ds):
+        for v in variants_of(ds):
             force = [float(ds.ptp.sel({dim: m, "variant": v, "signal": sig})) * float(m)
                      for m in ds[dim].values]
             w(f"- {v}: PTP x mass = {', '.join(_fmt(f, 3) for f in force)} N.")

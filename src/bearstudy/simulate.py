@@ -15,7 +15,7 @@ from . import integrators as I
 from . import kernels as K
 from . import metrics as M
 from .equilibrium import equilibrium_state, zero_state
-from .params import FIELDS, VARIANTS, Field, ParameterError, Params
+from .params import FIELDS, VARIANTS, Field, ParameterError, Params, did_you_mean
 
 
 class SimulationError(RuntimeError):
@@ -216,11 +216,7 @@ def simulate(params: Params | None = None, settings: SolverSettings | None = Non
         known = set(SOLVER_FIELDS) | {"atol"}
         for key in s_over:
             if key not in known:
-                import difflib
-
-                near = difflib.get_close_matches(key, sorted(known | set(FIELDS)), n=1)
-                hint = f"; did you mean {near[0]!r}?" if near else ""
-                raise ParameterError(f"unknown parameter {key!r}{hint}")
+                raise ParameterError(f"unknown parameter {key!r}{did_you_mean(key, known | set(FIELDS))}")
         settings = replace(settings, **s_over)
     times, states, stats = integrate(params, settings, progress=progress)
     ds = build_dataset(params, settings, times, states, stats)

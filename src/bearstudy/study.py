@@ -7,8 +7,9 @@ the config happens here, before any job starts, with the config key in the messa
 
 from __future__ import annotations
 
+import itertools
 import json
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -16,7 +17,7 @@ import numpy as np
 import xarray as xr
 
 from .io import open_result
-from .params import FIELDS, VARIANTS, ParameterError, Params
+from .params import FIELDS, VARIANTS, ParameterError, Params, did_you_mean
 from .simulate import SOLVER_FIELDS, SimulationError, SolverSettings, build_dataset, simulate
 
 #: The paper's studies and the grid dimensions each must have (Sects 3, 4.1, 4.2, 4.3).
@@ -74,13 +75,11 @@ class Study:
     dims: tuple[str, ...]  # 'variant' or 'cause' first, then the grid
     cases: dict[str, Case] = field(default_factory=dict)
 
-    def coords(self) -> dict[str, list[Any]]:
-        out: dict[str, list[Any]] = {d: [] for d in self.dims}
-        for case in self.cases.values():
-            for d in self.dims:
-                if case.coords[d] not in out[d]:
-                    out[d].append(case.coords[d])
-        return out
+
+
+def study_dims(name: str) -> tuple[str, ...]:
+    """The dimensions of a study's aggregate: 'variant' and the paper's grid, or 'cause'."""
+    return ("cause",) if name == CAUSES else ("variant", *STUDIES[name])
 
 
 def _check_mapping(path: str, value: Any) -> dict[str, Any]:
@@ -97,11 +96,7 @@ def _check_values(path: str, values: dict[str, Any]) -> None:
         if key == "variant":
             continue
         if key not in FIELDS:
-            import difflib
-
-            near = difflib.get_close_matches(key, list(FIELDS) + ["variant"], n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
-            raise ConfigError(f"{path}.{key} is unknown{hint}")
+            raise ConfigError(f"{path}.{key} is unknown{did_you_mean(key, [*FIELDS, 'variant'])}")
         try:
             FIELDS[key].check(key, value)
         except ParameterError as err:
@@ -125,10 +120,7 @@ def _check_solver(path: str, values: dict[str, Any]) -> SolverSettings:
     known = set(SOLVER_FIELDS) | {"atol"}
     for key in values:
         if key not in known:
-            import difflib
-
-            near = difflib.get_close_matches(key, sorted(known), n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else f"; known are {', '.join(sorted(known))}"
+            hint = did_you_mean(key, known) or f"; known are {', '.join(sorted(known))}"
             raise ConfigError(f"{path}.{key} is unknown{hint}")
     try:
         return SolverSettings(**values)
@@ -199,8 +191,9 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
         _check_solver(f"studies.{name}.solver", solver)
         grid = _check_grid(f"studies.{name}.grid", _check_mapping(f"studies.{name}.grid",
                                                                   scfg.get("grid")), required)
-        study = Study(name, ("variant", *required))
-        points = [dict(zip(required, combo, strict=True)) for combo in _product(grid, required)]
+        study = Study(name, study_dims(name))
+        points = [dict(zip(required, combo, strict=True))
+                  for combo in itertools.product(*(grid[d] for d in required))]
         for variant in variants:
             for point in points:
                 values = {**base, **point, "variant": variant}
@@ -214,18 +207,12 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
     return studies
 
 
-def _product(grid: dict[str, list[float]], dims: tuple[str, ...]) -> Iterable[tuple[Any, ...]]:
-    import itertools
-
-    return itertools.product(*(grid[d] for d in dims))
-
-
 def _plan_causes(config, common_params, common_solver, validation_cfg) -> Study:
     causes = config.get("causes") or []
     if not isinstance(causes, list):
         raise ConfigError(f"causes = {causes!r} is invalid: allowed is a list of {{name, set, solver}}")
     base = {**common_params, **_check_mapping("studies.validation.base", validation_cfg.get("base"))}
-    study = Study(CAUSES, ("cause",))
+    study = Study(CAUSES, study_dims(CAUSES))
     for i, item in enumerate(causes):
         path = f"causes[{i}]"
         item = _check_mapping(path, item)
@@ -290,6 +277,11 @@ def _diverged(params: Params, settings: SolverSettings, err: SimulationError) ->
 
 
 # ---------------------------------------------------------------------------- aggregation
+def variants_of(ds: xr.Dataset) -> list[str]:
+    """The model variants an aggregate holds, in its order ([] for the causes)."""
+    return [str(v) for v in ds.variant.values] if "variant" in ds.dims else []
+
+
 def _coord_attrs(dim: str) -> dict[str, str]:
     if dim == "variant":
         return {"long_name": "model variant (docs/model.md)"}
@@ -310,9 +302,10 @@ def aggregate(study: Study, paths: Mapping[str, str]) -> xr.Dataset:
     walls: dict[str, float] = {}
     param_attrs: dict[str, dict[str, Any]] = {}
     for name, case in study.cases.items():
-        ds = open_result(paths[name])
+        ds = open_result(paths[name], load=False)  # lazily: only the kept variables are read
         keep = [v for v in SUMMARY_VARS if study.name != CAUSES or "time" not in ds[v].dims]
-        part = ds[keep].drop_vars(["roller", "time"] if study.name == CAUSES else "roller", errors="ignore")
+        part = ds[keep].drop_vars(["roller", "time"] if study.name == CAUSES else "roller",
+                                  errors="ignore").load()
         diverged = ds.attrs.get("status") == "diverged"
         part["diverged"] = xr.Variable((), np.int8(diverged), {
             "long_name": "the run diverged (a solver fault)", "flag_values": np.array([0, 1], np.int8),
@@ -335,12 +328,11 @@ def aggregate(study: Study, paths: Mapping[str, str]) -> xr.Dataset:
     common = dict(param_attrs[next(iter(study.cases))])
     for attrs in param_attrs.values():
         common = {k: v for k, v in common.items() if k in attrs and attrs[k] == v}
-    first = open_result(paths[next(iter(study.cases))], load=False).attrs
     out.attrs = dict(common)
     out.attrs.update({
         "title": f"bearstudy study '{study.name}': " + (" x ".join(study.dims)),
         "study": study.name, "Conventions": "CF-1.10",
-        "bearstudy_version": first.get("bearstudy_version", ""),
+        "bearstudy_version": ds.attrs.get("bearstudy_version", ""),
         "failures": json.dumps(failures), "n_cases": len(study.cases),
         "wall_time_per_case": json.dumps(walls),
         "case_params": json.dumps({n: c.params for n, c in study.cases.items()}, default=str),
