@@ -21,6 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import laws as L
 from .integrators import RHS_SIG
 
 # ---------------------------------------------------------------- parameter vector layout
@@ -29,9 +30,12 @@ P_MUC, P_KC, P_KI, P_KO, P_IC, P_K, P_C = 7, 8, 9, 10, 11, 12, 13
 P_MIN, P_MOUT, P_G, P_MUMAX, P_VSAT, P_OMEGA, P_FA = 14, 15, 16, 17, 18, 19, 20
 P_LOAD_SINE, P_RING_G, P_BETA_PAPER, P_POCKET_ABS, P_FSIGN, P_OUTER_REL, P_SLIP_ROLLER = (
     21, 22, 23, 24, 25, 26, 27)
-N_PARAMS = 28
-
-EXP = 10.0 / 9.0  # Hertz line-contact load exponent, Eqs 16 and 22
+# beyond the paper (docs/model.md: engineering bearing, defects); all 0 in the paper's variants
+P_GAP, P_ZETA, P_ZETA_POCKET, P_M_POCKET, P_UNBALANCE = 28, 29, 30, 31, 32
+P_DEFECT, P_DEFECT_ANGLE, P_DEFECT_HALF, P_DEFECT_DEPTH, P_DEFECT_ROLLER = 33, 34, 35, 36, 37
+P_DEFECT_R_IN, P_DEFECT_R_OUT = 38, 39
+N_PARAMS = 40
+DEFECT_OUTER, DEFECT_INNER, DEFECT_ROLLER = 1, 2, 3
 
 #: Number of per-roller force outputs of ``roller_forces``
 N_ROLLER_FORCES = 6  # P_i, P_o, F_i, F_o, P_fc, P_rc
@@ -54,26 +58,26 @@ def state_names(Z: int) -> list[str]:
 
 
 @njit(cache=True, inline="always")
-def _traction(dv, P, mu_max, v_sat, fsign):
-    """Raceway traction force on the roller along the slip direction.
-
-    Eqs 13/19 with the coefficient of Eqs 15/21: mu = mu_max |dv|/v_sat below v_sat (the
-    paper's 0.04 |dv| with 0.002 and 0.05), mu_max above.  ``fsign`` = +1 drives the slip to zero
-    (docs/model.md (c)); -1 is the sign as printed.
-    """
-    adv = abs(dv)
-    mu = mu_max * adv / v_sat if adv < v_sat else mu_max  # Eqs 15, 21
-    if dv > 0.0:
-        return fsign * mu * P
-    elif dv < 0.0:
-        return -fsign * mu * P
-    return 0.0
-
-
-@njit(cache=True, inline="always")
-def _hertz(k, gap):
-    """Eqs 16-17 / 22-23: P = k Gamma^(10/9) H(Gamma)."""
-    return k * gap**EXP if gap > 0.0 else 0.0
+def _defect_drops(j, t, beta, y, p, Z):
+    """Loss of deflection (inner, outer) of roller j over a local defect (docs/model.md, defects)."""
+    kind = p[P_DEFECT]
+    if kind == 0.0:
+        return 0.0, 0.0
+    half, depth = p[P_DEFECT_HALF], p[P_DEFECT_DEPTH]
+    if kind == DEFECT_OUTER:  # fixed in space
+        x = p[P_RO] * L.wrap(beta - p[P_DEFECT_ANGLE])
+        return 0.0, L.defect_drop(x, half, depth, p[P_DEFECT_R_OUT])
+    if kind == DEFECT_INNER:  # turns with the shaft
+        x = p[P_RI] * L.wrap(beta - p[P_DEFECT_ANGLE] - p[P_OMEGA] * t)
+        return L.defect_drop(x, half, depth, p[P_DEFECT_R_IN]), 0.0
+    if j != int(p[P_DEFECT_ROLLER]):
+        return 0.0, 0.0
+    # a spot on roller j at angle defect_angle + eta_j from its outward radius: it meets the
+    # outer race at 0 and the inner race at pi (mod 2 pi)
+    psi = p[P_DEFECT_ANGLE] + y[j]
+    drop_i = L.defect_drop(p[P_RR] * L.wrap(psi - math.pi), half, depth, p[P_DEFECT_R_IN])
+    drop_o = L.defect_drop(p[P_RR] * L.wrap(psi), half, depth, p[P_DEFECT_R_OUT])
+    return drop_i, drop_o
 
 
 @njit(cache=True, inline="always")
@@ -83,9 +87,9 @@ def _roller(j, t, y, p, Z, nq):
     w = y[Z + j]
     w_dot = y[nq + Z + j]
     if p[P_BETA_PAPER] != 0.0:
-        beta = base + w_dot * t  # Eq. 5 as printed: current speed times t
+        beta = base + w_dot * t  # Eq 5 as printed: current speed times t
     else:
-        beta = base + w  # Eq. 5 with the integrated revolution angle
+        beta = base + w  # Eq 5 with the integrated revolution angle
     cb = math.cos(beta)
     sb = math.sin(beta)
     d = y[2 * Z + j]
@@ -94,22 +98,34 @@ def _roller(j, t, y, p, Z, nq):
     phi_c = y[3 * Z + 2]
     x_o = y[3 * Z + 3]
     y_o = y[3 * Z + 4]
-    # Eq. 18 and Eqs 16-17
-    P_i = _hertz(p[P_KI], x_i * cb + y_i * sb - d)
-    # Eq. 24 (paper: Gamma_o = d_j) or relative to the outer ring; Eqs 22-23
-    gap_o = d - p[P_OUTER_REL] * (x_o * cb + y_o * sb)
-    P_o = _hertz(p[P_KO], gap_o)
-    # Eqs 8-9 and 11-12, the angle measured from the roller's own pocket (or, as printed, absolute)
+    outer_rel = p[P_OUTER_REL]
+    drop_i, drop_o = _defect_drops(j, t, beta, y, p, Z)
+    # Eq 18 (inner) and Eq 24 (outer: as printed Gamma_o = d_j, or relative to the outer ring),
+    # each less half the radial clearance P_d/2 (docs/model.md, clearance) and any defect
+    gap_i = x_i * cb + y_i * sb - d - p[P_GAP] - drop_i
+    gap_o = d - outer_rel * (x_o * cb + y_o * sb) - p[P_GAP] - drop_o
+    zeta = p[P_ZETA]
+    rate_i = 0.0
+    rate_o = 0.0
+    if zeta != 0.0:  # compression rates d Gamma / dt, for the contact damping
+        v_d = y[nq + 2 * Z + j]
+        vx_i, vy_i = y[nq + 3 * Z], y[nq + 3 * Z + 1]
+        vx_o, vy_o = y[nq + 3 * Z + 3], y[nq + 3 * Z + 4]
+        rate_i = vx_i * cb + vy_i * sb + (y_i * cb - x_i * sb) * w_dot - v_d
+        rate_o = v_d - outer_rel * (vx_o * cb + vy_o * sb + (y_o * cb - x_o * sb) * w_dot)
+    P_i = L.damped_hertz(p[P_KI], gap_i, rate_i, zeta, p[P_M])  # Eqs 16-17
+    P_o = L.damped_hertz(p[P_KO], gap_o, rate_o, zeta, p[P_M])  # Eqs 22-23
+    # Eqs 8, 9, 11 and 12, the angle measured from the roller's own pocket (or, as printed, absolute)
     rel = w - phi_c + p[P_POCKET_ABS] * base
-    P_fc = p[P_KC] * p[P_RM] * rel if rel > 0.0 else 0.0
-    P_rc = -p[P_KC] * p[P_RM] * rel if rel < 0.0 else 0.0
+    P_fc, P_rc = L.pocket(p[P_KC], p[P_RM], rel, w_dot - y[nq + 3 * Z + 2], p[P_ZETA_POCKET],
+                          p[P_M_POCKET])
     # Eqs 14 and 20, with the roller's own revolution speed or, as printed, the cage speed
     rev = w_dot if p[P_SLIP_ROLLER] != 0.0 else y[nq + 3 * Z + 2]
     eta_dot = y[nq + j]
-    dv_i = p[P_OMEGA] * p[P_RI] - eta_dot * p[P_RR] - rev * p[P_RI]  # Eq. 14
-    dv_o = rev * p[P_RO] - eta_dot * p[P_RR]  # Eq. 20
-    F_i = _traction(dv_i, P_i, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 13, 15
-    F_o = _traction(dv_o, P_o, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 19, 21
+    dv_i = p[P_OMEGA] * p[P_RI] - eta_dot * p[P_RR] - rev * p[P_RI]  # Eq 14
+    dv_o = rev * p[P_RO] - eta_dot * p[P_RR]  # Eq 20
+    F_i = L.traction(dv_i, P_i, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 13, 15
+    F_o = L.traction(dv_o, P_o, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 19, 21
     return cb, sb, P_i, P_o, F_i, F_o, P_fc, P_rc
 
 
@@ -156,8 +172,12 @@ def rhs(t, y, p, dydt):
         sum_xo += P_o * cb - F_o * sb  # Eq. 28
         sum_yo += P_o * sb + F_o * cb
     ring_g = p[P_RING_G] * g
-    F = load_force(t, p)  # Eq. 26
-    dydt[nq + 3 * Z] = sum_xi / p[P_MIN]  # Eq. 25
+    F = load_force(t, p)  # Eq 26
+    if p[P_UNBALANCE] != 0.0:  # a rotating unbalance m_u e omega^2 (docs/model.md, loads)
+        f_u = p[P_UNBALANCE] * p[P_OMEGA] * p[P_OMEGA]
+        sum_xi += f_u * math.cos(p[P_OMEGA] * t)
+        sum_yi += f_u * math.sin(p[P_OMEGA] * t)
+    dydt[nq + 3 * Z] = sum_xi / p[P_MIN]  # Eq 25
     dydt[nq + 3 * Z + 1] = (sum_yi - F) / p[P_MIN] - ring_g
     dydt[nq + 3 * Z + 2] = sum_c / p[P_IC]  # Eq. 27
     x_o = y[3 * Z + 3]

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -36,8 +37,13 @@ class Field:
     hi: float | None = None  # upper bound
     lo_open: bool = True  # lower bound excluded
     hi_open: bool = False
-    choices: tuple[str, ...] | None = None
+    choices: tuple[Any, ...] | None = None
     integer: bool = False
+    default: Any = None
+    #: named values a user may give instead of a number (e.g. the ISO clearance groups)
+    named: dict[str, float] | None = None
+    #: where the default or the named values come from
+    source: str = ""
 
     def allowed(self) -> str:
         if self.choices is not None:
@@ -48,7 +54,33 @@ class Field:
             parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
         if self.hi is not None:
             parts.append(f"{'<' if self.hi_open else '<='} {self.hi:g}")
-        return kind + (" " + " and ".join(parts) if parts else "")
+        text = kind + (" " + " and ".join(parts) if parts else "")
+        if self.named:
+            text += " or one of " + ", ".join(repr(k) for k in self.named)
+        return text
+
+    @property
+    def help(self) -> str:
+        """One line for a CLI or schema: long name, unit, default."""
+        unit = f" [{self.unit}]" if self.unit and self.unit != "1" else ""
+        return f"{self.long_name}{unit} (default {self.default!r})"
+
+    def parse(self, name: str, text: str) -> Any:
+        """A value given as text (CLI ``--set NAME=VALUE``), checked.  Numbers are decimal
+        literals: Python's float would also take '0_001' (= 1.0) or 'nan', which we refuse."""
+        text = text.strip()
+        if self.choices is not None:
+            if set(self.choices) == {False, True}:
+                low = text.lower()
+                if low not in ("true", "false", "1", "0"):
+                    raise ParameterError(f"{name} = {text!r} is invalid: allowed is true or false")
+                return low in ("true", "1")
+            return self.check(name, text)
+        if self.named and text in self.named:
+            return self.check(name, text)
+        if not _NUMBER.fullmatch(text):
+            raise ParameterError(f"{name} = {text!r} is invalid: allowed is {self.allowed()}")
+        return self.check(name, int(text) if self.integer and text.lstrip("+-").isdigit() else float(text))
 
     def check(self, name: str, value: Any) -> Any:
         given = value
@@ -56,6 +88,10 @@ class Field:
         def fail() -> ParameterError:
             return ParameterError(f"{name} = {given!r} is invalid: allowed is {self.allowed()}")
 
+        if self.named is not None and isinstance(value, str):
+            if value not in self.named:
+                raise fail()
+            value = self.named[value]
         if self.choices is not None:
             if value not in self.choices:
                 raise fail()
@@ -77,51 +113,90 @@ class Field:
         return value
 
 
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 _POS = dict(lo=0.0)  # strictly positive
 _NONNEG = dict(lo=0.0, lo_open=False)
 
-#: Every model parameter: its unit, long name and allowed range.  Defaults are in ``Params``.
+#: ISO 5753-1:2009, radial internal clearance of cylindrical roller bearings with a cylindrical
+#: bore, bore d over 24 up to 30 mm (the N205's 25 mm): groups 2, N, 3, 4 are 0-25, 20-45, 35-60
+#: and 50-75 um.  A group's name selects its midpoint.
+CLEARANCE_GROUPS_UM: dict[str, tuple[float, float]] = {
+    "C2": (0.0, 25.0), "CN": (20.0, 45.0), "C3": (35.0, 60.0), "C4": (50.0, 75.0)}
+CLEARANCE_GROUPS: dict[str, float] = {k: 0.5e-6 * (lo + hi) for k, (lo, hi) in CLEARANCE_GROUPS_UM.items()}
+
+#: Every model parameter, one line each: unit, long name, allowed range, default (Table 1 of the
+#: paper and the Sect 3 validation case).  ``Params`` is generated from this table, and the CLI,
+#: the workflow config and the dataset attrs derive from it: a new parameter is one line here.
 FIELDS: dict[str, Field] = {
     # Table 1 (structural parameters)
-    "r_r": Field("m", "roller radius", **_POS),
-    "r_m": Field("m", "pitch radius", **_POS),
-    "r_i": Field("m", "inner raceway radius", **_POS),
-    "r_o": Field("m", "outer raceway radius", **_POS),
-    "l": Field("m", "roller length", **_POS),
-    "rho": Field("kg m-3", "roller density", **_POS),
-    "mu_c": Field("1", "cage-roller friction coefficient", lo=0.0, hi=1.0, lo_open=False),
-    "k_c": Field("N m-1", "cage pocket contact stiffness", **_POS),
-    "k_i": Field("N m-10/9", "inner race-roller contact stiffness", **_POS),
-    "k_o": Field("N m-10/9", "outer race-roller contact stiffness", **_POS),
-    "I_c": Field("kg m2", "cage moment of inertia", **_POS),
-    "k": Field("N m-1", "pedestal stiffness", **_NONNEG),
-    "c": Field("N s m-1", "pedestal damping coefficient", **_NONNEG),
-    "m_in": Field("kg", "mass of shaft and inner ring", **_POS),
-    "m_out": Field("kg", "mass of outer ring and pedestal", **_POS),
-    "g0": Field("m s-2", "standard gravitational acceleration", **_POS),
+    "r_r": Field("m", "roller radius", **_POS, default=3.39e-3),
+    "r_m": Field("m", "pitch radius", **_POS, default=19.10e-3),
+    "r_i": Field("m", "inner raceway radius", **_POS, default=15.71e-3),
+    "r_o": Field("m", "outer raceway radius", **_POS, default=22.49e-3),
+    "l": Field("m", "roller length", **_POS, default=6.48e-3),
+    "rho": Field("kg m-3", "roller density", **_POS, default=7810.0),
+    "mu_c": Field("1", "cage-roller friction coefficient", lo=0.0, hi=1.0, lo_open=False, default=0.002),
+    "k_c": Field("N m-1", "cage pocket contact stiffness", **_POS, default=1e8),
+    "k_i": Field("N m-10/9", "inner race-roller contact stiffness", **_POS, default=6.02e9),
+    "k_o": Field("N m-10/9", "outer race-roller contact stiffness", **_POS, default=6.02e9),
+    "I_c": Field("kg m2", "cage moment of inertia", **_POS, default=0.85e-6),
+    "k": Field("N m-1", "pedestal stiffness", **_NONNEG, default=1.5e7),
+    "c": Field("N s m-1", "pedestal damping coefficient", **_NONNEG, default=1.8e3),
+    "m_in": Field("kg", "mass of shaft and inner ring", **_POS, default=7.25),
+    "m_out": Field("kg", "mass of outer ring and pedestal", **_POS, default=6.97),
+    "g0": Field("m s-2", "standard gravitational acceleration", **_POS, default=9.8),
     # Eqs 15 and 21: mu = mu_max |dv| / v_sat below v_sat, mu_max above
     "mu_max": Field("1", "raceway traction coefficient at full slip (Eqs 15, 21)", lo=0.0, hi=1.0,
-                    lo_open=False),
-    "v_sat": Field("m s-1", "slip speed at which raceway traction saturates (Eqs 15, 21)", **_POS),
-    "Z": Field("1", "number of rollers", lo=3, hi=100, lo_open=False, integer=True),
+                    lo_open=False, default=0.002),
+    "v_sat": Field("m s-1", "slip speed at which raceway traction saturates (Eqs 15, 21)", **_POS,
+                   default=0.05),
+    "Z": Field("1", "number of rollers", lo=3, hi=100, lo_open=False, integer=True, default=13),
     # operating point
-    "speed": Field("r/min", "shaft speed n", lo=0.0, hi=1e5, lo_open=False),
-    "load": Field("N", "vertical load amplitude F_a"),
-    "gravity": Field("g0", "gravitational acceleration as a multiple of g0", lo=0.0, hi=100.0, lo_open=False),
-    "load_mode": Field("", "load time history", choices=("sine", "constant")),
+    "speed": Field("r/min", "shaft speed n", lo=0.0, hi=1e5, lo_open=False, default=3000.0),
+    "load": Field("N", "vertical load amplitude F_a", lo=-1e6, hi=1e6, lo_open=False, default=20.0),
+    "gravity": Field("g0", "gravitational acceleration as a multiple of g0", lo=0.0, hi=100.0,
+                     lo_open=False, default=1.0),
+    "load_mode": Field("", "load time history (docs/model.md, loads)",
+                       choices=("sine", "constant", "unbalance"), default="sine"),
     "ring_gravity": Field("", "weight of the rings acts too (the paper: rollers only)",
-                          choices=(False, True)),
+                          choices=(False, True), default=False),
+    # beyond the paper (docs/model.md, engineering bearing); every default is the paper's bearing
+    "clearance": Field("m", "diametral radial internal clearance P_d", lo=0.0, hi=1e-3, lo_open=False,
+                       default=0.0, named=CLEARANCE_GROUPS,
+                       source="ISO 5753-1:2009, cylindrical roller bearings, bore 24-30 mm"),
+    "contact_damping": Field("1", "damping ratio of each raceway contact", lo=0.0, hi=10.0,
+                             lo_open=False, default=0.0),
+    "pocket_damping": Field("1", "damping ratio of each cage pocket contact", lo=0.0, hi=10.0,
+                            lo_open=False, default=0.0),
+    "unbalance": Field("kg m", "shaft unbalance m_u e (load_mode 'unbalance')", lo=0.0, hi=10.0,
+                       lo_open=False, default=0.0),
+    "defect": Field("", "local defect (spall)", choices=("none", "outer", "inner", "roller"),
+                    default="none"),
+    "defect_angle": Field("rad", "defect position: outer race in space, inner race on the shaft, "
+                          "roller on its surface", lo=-100.0, hi=100.0, lo_open=False, default=-math.pi / 2),
+    "defect_width": Field("m", "defect circumferential length", lo=0.0, hi=0.01, default=1e-3),
+    "defect_depth": Field("m", "defect depth", lo=0.0, hi=1e-3, lo_open=False, default=1e-4),
+    "defect_roller": Field("1", "roller with the defect (defect 'roller')", lo=1, hi=100, lo_open=False,
+                           integer=True, default=1),
     # variant switches, one per ambiguity in the paper (docs/model.md)
-    "beta": Field("", "(a) roller angle of Eq 5", choices=("integrated", "paper")),
-    "pocket_angle": Field("", "(b) angle in Eqs 8, 11", choices=("own_pocket", "absolute")),
-    "friction_sign": Field("", "(c) sign of Eqs 13, 19", choices=("toward_rolling", "paper")),
-    "outer_contact": Field("", "(d) outer deflection of Eq 24", choices=("relative", "paper")),
-    "roller_inertia": Field("", "(e) roller inertia of Eq 1", choices=("solid", "paper")),
-    "slip_speed": Field("", "(g) revolution speed in Eqs 14, 20", choices=("roller", "cage")),
+    "beta": Field("", "(a) roller angle of Eq 5", choices=("integrated", "paper"), default="integrated"),
+    "pocket_angle": Field("", "(b) angle in Eqs 8, 11", choices=("own_pocket", "absolute"),
+                          default="own_pocket"),
+    "friction_sign": Field("", "(c) sign of Eqs 13, 19", choices=("toward_rolling", "paper"),
+                           default="toward_rolling"),
+    "outer_contact": Field("", "(d) outer deflection of Eq 24", choices=("relative", "paper"),
+                           default="relative"),
+    "roller_inertia": Field("", "(e) roller inertia of Eq 1", choices=("solid", "paper"), default="solid"),
+    "slip_speed": Field("", "(g) revolution speed in Eqs 14, 20", choices=("roller", "cage"),
+                        default="roller"),
 }
 
-#: The variant switches and their values in the two named variants.
-VARIANTS: dict[str, dict[str, str]] = {
+#: The variant switches, one per reading of the paper (docs/model.md, decisions).
+SWITCHES = ("beta", "pocket_angle", "friction_sign", "outer_contact", "roller_inertia", "slip_speed")
+
+#: The named variants.  'consistent' and 'paper' set the switches only; 'engineering' is the
+#: consistent model with the bearing of docs/model.md (engineering bearing), each value sourced there.
+VARIANTS: dict[str, dict[str, Any]] = {
     "consistent": {
         "beta": "integrated",
         "pocket_angle": "own_pocket",
@@ -139,44 +214,21 @@ VARIANTS: dict[str, dict[str, str]] = {
         "slip_speed": "cage",
     },
 }
+VARIANTS["engineering"] = {
+    **VARIANTS["consistent"],
+    "clearance": CLEARANCE_GROUPS["CN"],  # ISO 5753-1 group N, the group a catalogue N205 has
+    "contact_damping": 0.1,  # a light ratio: docs/model.md, engineering bearing
+    "pocket_damping": 0.1,
+    "ring_gravity": True,  # the shaft's and pedestal's weight
+    "load_mode": "constant",  # a radial load of fixed direction: a load zone
+}
 
 GEOMETRY_TOL = 1e-6  # m: r_o - r_i = 2 r_r and r_m = (r_i + r_o)/2 to this tolerance
 
 
-@dataclass(frozen=True)
-class Params:
-    """All model parameters.  Defaults: Table 1 of the paper and the Sect 3 validation case."""
-
-    r_r: float = 3.39e-3
-    r_m: float = 19.10e-3
-    r_i: float = 15.71e-3
-    r_o: float = 22.49e-3
-    l: float = 6.48e-3
-    rho: float = 7810.0
-    mu_c: float = 0.002
-    k_c: float = 1e8
-    k_i: float = 6.02e9
-    k_o: float = 6.02e9
-    I_c: float = 0.85e-6
-    k: float = 1.5e7
-    c: float = 1.8e3
-    m_in: float = 7.25
-    m_out: float = 6.97
-    g0: float = 9.8
-    mu_max: float = 0.002
-    v_sat: float = 0.05
-    Z: int = 13
-    speed: float = 3000.0
-    load: float = 20.0
-    gravity: float = 1.0
-    load_mode: str = "sine"
-    ring_gravity: bool = False
-    beta: str = "integrated"
-    pocket_angle: str = "own_pocket"
-    friction_sign: str = "toward_rolling"
-    outer_contact: str = "relative"
-    roller_inertia: str = "solid"
-    slip_speed: str = "roller"
+class _ParamsBase:
+    """All model parameters.  Defaults: Table 1 of the paper and the Sect 3 validation case.
+    The fields are generated from ``FIELDS`` (see ``Params`` below)."""
 
     def __post_init__(self) -> None:
         for name, spec in FIELDS.items():
@@ -191,8 +243,9 @@ class Params:
             )
         if abs(self.r_o - self.r_i - 2 * self.r_r) > GEOMETRY_TOL:
             raise ParameterError(
-                f"r_r = {self.r_r:g} m is invalid: the model has no radial clearance, so allowed is "
-                f"r_r = (r_o - r_i)/2 = {(self.r_o - self.r_i) / 2:g} m (within {GEOMETRY_TOL:g} m)"
+                f"r_r = {self.r_r:g} m is invalid: the raceway radii are those of zero clearance "
+                f"(give a clearance as 'clearance'), so allowed is r_r = (r_o - r_i)/2 = "
+                f"{(self.r_o - self.r_i) / 2:g} m (within {GEOMETRY_TOL:g} m)"
             )
         if abs(self.r_m - 0.5 * (self.r_i + self.r_o)) > GEOMETRY_TOL:
             raise ParameterError(
@@ -205,11 +258,30 @@ class Params:
                 f"Z = {self.Z} is invalid: {self.Z} rollers of radius {self.r_r:g} m do not fit on the "
                 f"pitch circle; allowed is r_r < r_m sin(pi/Z) = {limit:g} m"
             )
+        if self.clearance > 0.1 * self.r_r:
+            raise ParameterError(
+                f"clearance = {self.clearance:g} m is invalid: the model's roller kinematics (Eqs 2, 3, "
+                f"6) assume displacements small against the roller, so allowed is 0 <= clearance <= "
+                f"r_r/10 = {0.1 * self.r_r:g} m (ISO groups: {', '.join(CLEARANCE_GROUPS)})")
+        if self.unbalance > 0 and self.load_mode != "unbalance":
+            raise ParameterError(
+                f"unbalance = {self.unbalance:g} kg m is invalid with load_mode = {self.load_mode!r}: "
+                "allowed is unbalance = 0, or load_mode = 'unbalance'")
+        if self.defect != "none":
+            pitch = 2 * math.pi * self.r_m / self.Z
+            if self.defect_width >= pitch:
+                raise ParameterError(
+                    f"defect_width = {self.defect_width:g} m is invalid: allowed is 0 < defect_width < "
+                    f"the roller pitch 2 pi r_m / Z = {pitch:g} m")
+            if self.defect_roller > self.Z:
+                raise ParameterError(
+                    f"defect_roller = {self.defect_roller} is invalid: allowed is an integer from 1 to "
+                    f"Z = {self.Z}")
 
     # ----------------------------------------------------------------- construction
     @classmethod
     def from_dict(cls, values: dict[str, Any], variant: str | None = None) -> Params:
-        """Build from a mapping; ``variant`` ('consistent' or 'paper') presets the switches,
+        """Build from a mapping; ``variant`` (a name of ``VARIANTS``) presets its values,
         explicit keys in ``values`` override it.  Unknown keys are rejected with a suggestion."""
         values = dict(values)
         if "variant" in values:
@@ -231,17 +303,20 @@ class Params:
         return cls(**merged)
 
     def replace(self, **changes: Any) -> Params:
-        return Params.from_dict({**self.to_dict(), **changes})
+        return type(self).from_dict({**self.to_dict(), **changes})
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        return dataclasses.asdict(self)  # type: ignore[call-overload]
 
     @property
     def variant(self) -> str:
-        """'consistent', 'paper', or 'custom' for a mix of switches."""
-        switches = {key: getattr(self, key) for key in VARIANTS["consistent"]}
-        for name, preset in VARIANTS.items():
-            if switches == preset:
+        """'engineering' when every value of that preset holds; else 'consistent' or 'paper' by
+        the switches alone; 'custom' for a mix of switches."""
+        if all(getattr(self, key) == value for key, value in VARIANTS["engineering"].items()):
+            return "engineering"
+        switches = {key: getattr(self, key) for key in SWITCHES}
+        for name in ("consistent", "paper"):
+            if switches == VARIANTS[name]:
                 return name
         return "custom"
 
@@ -304,4 +379,46 @@ class Params:
         p[K.P_FSIGN] = 1.0 if self.friction_sign == "toward_rolling" else -1.0
         p[K.P_OUTER_REL] = 1.0 if self.outer_contact == "relative" else 0.0
         p[K.P_SLIP_ROLLER] = 1.0 if self.slip_speed == "roller" else 0.0
+        # beyond the paper (docs/model.md, engineering bearing): all zero by default
+        p[K.P_GAP] = 0.25 * self.clearance  # Eqs 18, 24: P_d/4 at each of the two contacts
+        p[K.P_ZETA] = self.contact_damping
+        p[K.P_ZETA_POCKET] = self.pocket_damping
+        cage_mass = self.I_c / self.r_m**2  # the cage as a mass on the pitch circle
+        p[K.P_M_POCKET] = self.m * cage_mass / (self.m + cage_mass)  # roller-cage reduced mass
+        p[K.P_UNBALANCE] = self.unbalance if self.load_mode == "unbalance" else 0.0
+        p[K.P_DEFECT] = ("none", "outer", "inner", "roller").index(self.defect)
+        p[K.P_DEFECT_ANGLE] = self.defect_angle
+        p[K.P_DEFECT_HALF] = 0.5 * self.defect_width
+        p[K.P_DEFECT_DEPTH] = self.defect_depth
+        p[K.P_DEFECT_ROLLER] = self.defect_roller - 1
+        # relative radius of curvature of roller and race (Harris: curvature sum) for the depth a
+        # roller reaches into a narrow defect: convex-convex at the inner race, convex-concave outer
+        p[K.P_DEFECT_R_IN] = 1.0 / (1.0 / self.r_r + 1.0 / self.r_i)
+        p[K.P_DEFECT_R_OUT] = 1.0 / (1.0 / self.r_r - 1.0 / self.r_o)
         return p
+
+    def defect_passage_time(self) -> float:
+        """Time a contact takes to cross the defect at pure rolling [s] (inf without a defect or
+        rotation): the integrator's step is limited to a fraction of it (docs/model.md, defects)."""
+        if self.defect == "none" or self.speed <= 0:
+            return math.inf
+        surface_speed = {  # speed of the contact point relative to the defective surface
+            "outer": self.cage_pure * self.r_o,
+            "inner": (self.omega_shaft - self.cage_pure) * self.r_i,
+            "roller": self.spin_pure * self.r_r,
+        }[self.defect]
+        return self.defect_width / surface_speed
+
+
+def _make_params() -> type:
+    fields = [(name, type(spec.default), dataclasses.field(default=spec.default))
+              for name, spec in FIELDS.items()]
+    cls = dataclasses.make_dataclass("Params", fields, bases=(_ParamsBase,), frozen=True)
+    cls.__module__ = __name__
+    cls.__doc__ = ("All model parameters, one field per entry of ``FIELDS`` (unit, range and "
+                   "default there).  Defaults: Table 1 of the paper and the Sect 3 validation case.")
+    return cls
+
+
+#: The model parameters, generated from ``FIELDS``.
+Params = _make_params()
