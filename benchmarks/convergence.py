@@ -17,7 +17,8 @@ import numpy as np
 
 from bearstudy import Params, SolverSettings
 from bearstudy import metrics as M
-from bearstudy.simulate import build_dataset, integrate
+from bearstudy.dataset import build_dataset
+from bearstudy.simulate import integrate
 
 KEYS = ("ptp_x", "ptp_y", "rms_x", "rms_y", "roller_slip", "cage_slip")
 

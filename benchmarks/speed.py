@@ -24,8 +24,9 @@ from scipy.integrate import solve_ivp
 
 from bearstudy import Params, SolverSettings
 from bearstudy import kernels as K
+from bearstudy.dataset import build_dataset
 from bearstudy.equilibrium import equilibrium_state
-from bearstudy.simulate import build_dataset, integrate
+from bearstudy.simulate import integrate
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from reference import Reference  # noqa: E402  (the tests' NumPy reference RHS)

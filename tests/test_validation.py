@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bearstudy import FIELDS, VARIANTS, ParameterError, Params, SolverSettings, simulate
-from bearstudy.simulate import SOLVER_FIELDS
+from bearstudy.settings import SOLVER_FIELDS
 from bearstudy.study import ConfigError, plan
 
 NUMERIC = {name: f for name, f in FIELDS.items() if f.choices is None}

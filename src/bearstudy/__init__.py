@@ -5,7 +5,8 @@ __version__ = "0.1.0"
 
 from .io import ResultError, open_result, write_result  # noqa: E402
 from .params import FIELDS, VARIANTS, ParameterError, Params  # noqa: E402
-from .simulate import SimulationError, SolverSettings, simulate  # noqa: E402
+from .settings import SolverSettings  # noqa: E402
+from .simulate import SimulationError, simulate  # noqa: E402
 
 __all__ = ["FIELDS", "VARIANTS", "ParameterError", "Params", "ResultError", "SimulationError",
            "SolverSettings", "open_result", "simulate", "write_result", "__version__"]

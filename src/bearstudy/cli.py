@@ -96,7 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _simulate(args: argparse.Namespace) -> int:
     from .io import write_result
-    from .simulate import SolverSettings, simulate
+    from .settings import SolverSettings
+    from .simulate import simulate
 
     values: dict[str, Any] = {"speed": args.speed, "load": args.load, "gravity": args.gravity,
                               "load_mode": args.load_mode, "variant": args.variant}

@@ -1,21 +1,22 @@
-"""One operating point: integrate, sample at a fixed rate, compute metrics, return a Dataset."""
+"""The driver of one operating point: integrate from the start state, sample at a fixed rate,
+and lay the result out as a Dataset (``dataset``).  Settings: ``settings``; the state layout and
+the right-hand side: ``kernels``; the integrators: ``integrators``."""
 
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 import xarray as xr
 
-from . import __version__
 from . import integrators as I
 from . import kernels as K
-from . import metrics as M
+from .dataset import build_dataset
 from .equilibrium import equilibrium_state, zero_state
-from .params import FIELDS, VARIANTS, Field, ParameterError, Params, did_you_mean
+from .params import FIELDS, VARIANTS, ParameterError, Params, did_you_mean
+from .settings import SOLVER_FIELDS, SolverSettings
 
 
 class SimulationError(RuntimeError):
@@ -26,97 +27,6 @@ class SimulationError(RuntimeError):
         self.t, self.h, self.components = t, h, components
         #: (sample times, sampled states) written before the fault, when the runner has them
         self.partial: tuple[np.ndarray, np.ndarray] | None = None
-
-
-#: Absolute tolerance per state group (SI), and whether rtol applies to the group.  Angles are
-#: phases that grow without bound, so only an absolute error means anything for them.
-ATOL_GROUPS: dict[str, tuple[float, bool, str]] = {
-    "spin_angle": (1e-6, False, "rad"),
-    "angle": (1e-10, False, "rad"),  # revolution and cage angles: pocket force k_c r_m = 1.9e6 N/rad
-    "displacement": (1e-13, True, "m"),  # contact stiffness ~1e9 N/m: 1e-4 N
-    "spin_speed": (1e-4, True, "rad s-1"),
-    "angular_speed": (1e-4, True, "rad s-1"),
-    "velocity": (1e-7, True, "m s-1"),
-}
-
-SOLVER_FIELDS: dict[str, Field] = {
-    "duration": Field("s", "simulated time", lo=0.0, hi=1e4),
-    "settle": Field("s", "settling time discarded before sampling", lo=0.0, lo_open=False),
-    "sample_rate": Field("Hz", "output sample rate", lo=0.0, hi=1e7),
-    "method": Field("", "integrator", choices=I.METHODS),
-    "rtol": Field("1", "relative tolerance", lo=1e-14, hi=1.0, lo_open=False, hi_open=True),
-    "atol_scale": Field("1", "factor on every absolute tolerance", lo=0.0, hi=1e6),
-    "h": Field("s", "RK4 step size", lo=0.0, hi=1.0),
-    "max_step": Field("s", "largest step of the adaptive methods", lo=0.0),
-    "max_steps": Field("1", "step budget", lo=0, integer=True),
-    "initial": Field("", "initial state", choices=("equilibrium", "zero")),
-}
-
-MAX_SAMPLES = 20_000_000  # memory guard on the sampled state (88 doubles each)
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Integration and sampling settings (defaults chosen by convergence: docs/model.md)."""
-
-    duration: float = 1.0
-    settle: float = 0.2
-    sample_rate: float = 20000.0
-    method: str = "dop853"
-    rtol: float = 1e-7
-    atol_scale: float = 1.0
-    h: float = 2e-7
-    max_step: float = 1e-4
-    max_steps: int = 200_000_000
-    initial: str = "equilibrium"
-    atol: dict[str, float] = field(default_factory=lambda: {k: v[0] for k, v in ATOL_GROUPS.items()})
-
-    def __post_init__(self) -> None:
-        for name, spec in SOLVER_FIELDS.items():
-            object.__setattr__(self, name, spec.check(name, getattr(self, name)))
-        unknown = set(self.atol) - set(ATOL_GROUPS)
-        if unknown:
-            raise ParameterError(f"atol group {sorted(unknown)[0]!r} is unknown: allowed are "
-                                 + ", ".join(ATOL_GROUPS))
-        atol = {k: v[0] for k, v in ATOL_GROUPS.items()}
-        atol.update({k: Field("", "", lo=0.0).check(f"atol[{k}]", v) for k, v in self.atol.items()})
-        object.__setattr__(self, "atol", atol)
-        if self.settle >= self.duration:
-            raise ParameterError(f"settle = {self.settle:g} s is invalid: allowed is 0 <= settle < "
-                                 f"duration = {self.duration:g} s")
-        n = self.n_samples
-        if n < 2:
-            raise ParameterError(
-                f"sample_rate = {self.sample_rate:g} Hz is invalid: the sampled window "
-                f"(duration - settle = {self.duration - self.settle:g} s) must hold at least 2 "
-                f"samples, so allowed is sample_rate >= {2 / (self.duration - self.settle):g} Hz")
-        if n > MAX_SAMPLES:
-            raise ParameterError(
-                f"sample_rate = {self.sample_rate:g} Hz is invalid: {n} samples exceed the limit "
-                f"of {MAX_SAMPLES}; allowed is sample_rate <= "
-                f"{MAX_SAMPLES / (self.duration - self.settle):g} Hz for this window")
-
-    @property
-    def n_samples(self) -> int:
-        return int(math.floor((self.duration - self.settle) * self.sample_rate * (1 + 1e-12)))
-
-    def sample_times(self) -> np.ndarray:
-        return self.settle + np.arange(self.n_samples) / self.sample_rate
-
-    def tolerances(self, Z: int) -> tuple[np.ndarray, np.ndarray]:
-        """Per-component atol and rtol vectors for the error norm."""
-        groups = (["spin_angle"] * Z + ["angle"] * Z + ["displacement"] * Z
-                  + ["displacement", "displacement", "angle", "displacement", "displacement"])
-        vel = {"spin_angle": "spin_speed", "angle": "angular_speed", "displacement": "velocity"}
-        groups = groups + [vel[g] for g in groups]
-        atol = np.array([self.atol[g] for g in groups]) * self.atol_scale
-        rtol = np.array([self.rtol if ATOL_GROUPS[g][1] else 0.0 for g in groups])
-        return atol, rtol
-
-    def tighter(self, factor: float) -> SolverSettings:
-        """The same settings with rtol and every atol divided by ``factor``."""
-        return replace(self, rtol=self.rtol / factor, atol_scale=self.atol_scale / factor,
-                       h=self.h / factor ** 0.25)
 
 
 def _fail(status: int, info: np.ndarray, Z: int, y: np.ndarray) -> SimulationError:
@@ -163,7 +73,8 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=settings.duration, unit="sim s", unit_scale=False, desc="simulate",
+        # disable=None: no bar when stderr is not a terminal (a job's log file, a pipe)
+        bar = tqdm(total=settings.duration, unit="sim s", unit_scale=False, desc="simulate", disable=None,
                    bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]")
     t, i_sample = 0.0, 0
     start = time.perf_counter()
@@ -188,10 +99,6 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     stats = {"n_accepted": int(counters[0]), "n_rejected": int(counters[1]),
              "n_rhs": int(counters[2]), "wall_time_integrate": wall}
     return times, out, stats
-
-
-def _var(data, dims, units, long_name, **attrs) -> xr.Variable:
-    return xr.Variable(dims, data, attrs={"units": units, "long_name": long_name, **attrs})
 
 
 def simulate(params: Params | None = None, settings: SolverSettings | None = None, *,
@@ -222,76 +129,3 @@ def simulate(params: Params | None = None, settings: SolverSettings | None = Non
     ds = build_dataset(params, settings, times, states, stats)
     ds.attrs["wall_time"] = time.perf_counter() - start
     return ds
-
-
-def build_dataset(params: Params, settings: SolverSettings, times: np.ndarray,
-                  states: np.ndarray, stats: dict[str, Any]) -> xr.Dataset:
-    """Sampled states, accelerations from the equations of motion, forces, metrics, attrs."""
-    Z = params.Z
-    nq = 3 * Z + 5
-    L = K.layout(Z)
-    p = params.to_array()
-    accel = np.empty_like(states)
-    forces = np.empty((times.size, K.N_ROLLER_FORCES, Z))
-    K.observe(times, states, p, accel, forces)
-    T, R = ("time",), ("time", "roller")
-    data: dict[str, xr.Variable] = {}
-    for ring, label in (("o", "outer ring and pedestal"), ("i", "inner ring and shaft")):
-        for ax in ("x", "y"):
-            i = L[f"{ax}_{ring}"]
-            data[f"{ax}_{ring}"] = _var(states[:, i], T, "m", f"{label} displacement {ax}")
-            data[f"v{ax}_{ring}"] = _var(states[:, nq + i], T, "m s-1", f"{label} velocity {ax}")
-            data[f"a{ax}_{ring}"] = _var(accel[:, nq + i], T, "m s-2", f"{label} acceleration {ax}")
-    data["cage_speed"] = _var(states[:, nq + L["phi_c"]], T, "rad s-1", "cage angular speed")
-    data["spin_speed"] = _var(states[:, nq + L["eta"].start:nq + L["eta"].stop], R, "rad s-1",
-                              "roller spin speed relative to its orbit frame")
-    data["orbit_speed"] = _var(states[:, nq + L["w"].start:nq + L["w"].stop], R, "rad s-1",
-                               "roller revolution speed")
-    data["displacement"] = _var(states[:, L["d"]], R, "m", "roller radial displacement d_j")
-    data["pocket_angle"] = _var(states[:, L["w"]] - states[:, [L["phi_c"]]], R, "rad",
-                                "roller angle from its cage pocket centre")
-    names = [("P_i", "inner race contact force"), ("P_o", "outer race contact force"),
-             ("F_i", "inner race traction force"), ("F_o", "outer race traction force")]
-    for k, (name, long_name) in enumerate(names):
-        data[name] = _var(forces[:, k, :], R, "N", long_name)
-    # ---- metrics (Sect 4.1 and Eqs 30-33)
-    signals = ["ax_o", "ay_o", "ax_i", "ay_i"]
-    sig = np.stack([data[s].values for s in signals])
-    S = ("signal",)
-    data["ptp"] = _var(M.ptp(sig), S, "m s-2", "peak-to-peak acceleration")
-    data["rms"] = _var(M.rms(sig), S, "m s-2", "RMS acceleration")
-    data["rm"] = _var(M.rectified_mean(sig), S, "m s-2", "rectified mean acceleration")
-    data["kurtosis"] = _var(M.kurtosis(sig), S, "1", "kurtosis of acceleration (Pearson)")
-    spin = data["spin_speed"].values.mean(axis=0)
-    data["roller_slip"] = _var(M.slip_rate(params.spin_pure, spin), ("roller",), "%",
-                               "roller slip rate, Eq 30, time mean per roller")
-    data["roller_slip_rate"] = _var(M.slip_rate(params.spin_pure, spin.mean()), (), "%",
-                                    "roller slip rate, Eq 30, mean over rollers and time")
-    data["cage_slip_rate"] = _var(M.slip_rate(params.cage_pure, data["cage_speed"].values.mean()),
-                                  (), "%", "cage slip rate, Eq 32, time mean")
-    data["roller_displacement"] = _var(states[:, L["d"]].max(), (), "m",
-                                       "largest roller radial displacement (Fig 10)")
-    ds = xr.Dataset(data, coords={
-        "time": ("time", times, {"units": "s", "long_name": "time"}),
-        "roller": ("roller", np.arange(1, Z + 1), {"units": "1", "long_name": "roller number j"}),
-        "signal": ("signal", np.array(signals, dtype=object), {"long_name": "acceleration signal"}),
-    })
-    attrs: dict[str, Any] = {f"param_{k}": v for k, v in params.to_dict().items()}
-    attrs["param_ring_gravity"] = int(params.ring_gravity)
-    attrs.update({f"solver_{k}": v for k, v in asdict(settings).items() if k != "atol"})
-    attrs.update({f"solver_atol_{k}": v for k, v in settings.atol.items()})
-    attrs.update(stats)
-    attrs.update({"variant": params.variant, "bearstudy_version": __version__,
-                  "title": f"bearstudy run: {params.speed:g} r/min, {params.load:g} N, "
-                           f"{params.gravity:g} g, {params.variant} model",
-                  "Conventions": "CF-1.10"})
-    attrs.update({f"frequency_{k}": v for k, v in params.frequencies.items()})
-    ds.attrs.update(attrs)
-    return ds
-
-
-def params_from_attrs(attrs: dict[str, Any]) -> Params:
-    """The Params of a stored run."""
-    values = {k[len("param_"):]: v for k, v in attrs.items() if k.startswith("param_")}
-    values["ring_gravity"] = bool(values.get("ring_gravity", False))
-    return Params.from_dict(values)

@@ -16,9 +16,11 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from .dataset import build_dataset
 from .io import open_result
 from .params import FIELDS, VARIANTS, ParameterError, Params, did_you_mean
-from .simulate import SOLVER_FIELDS, SimulationError, SolverSettings, build_dataset, simulate
+from .settings import SOLVER_FIELDS, SolverSettings
+from .simulate import SimulationError, simulate
 
 #: The paper's studies and the grid dimensions each must have (Sects 3, 4.1, 4.2, 4.3).
 STUDIES: dict[str, tuple[str, ...]] = {

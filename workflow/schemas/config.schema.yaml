@@ -33,7 +33,7 @@ properties:
       method: {enum: [rk4, dp54, dop853], default: dop853, description: integrator}
       rtol: {type: number, default: 1.0e-7, description: relative tolerance}
       atol_scale: {type: number, default: 1.0, description: factor on every absolute tolerance}
-      atol: {type: object, default: {}, description: "absolute tolerance per state group (bearstudy.simulate.ATOL_GROUPS)"}
+      atol: {type: object, default: {}, description: "absolute tolerance per state group (bearstudy.settings.ATOL_GROUPS)"}
       h: {type: number, default: 2.0e-7, description: "RK4 step [s]"}
       max_step: {type: number, default: 1.0e-4, description: "largest adaptive step [s]"}
       max_steps: {type: integer, default: 200000000, description: "step budget per run; past it a run fails (default model) or is recorded as diverged"}

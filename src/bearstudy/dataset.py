@@ -1,0 +1,126 @@
+"""The layout of a run's Dataset: sampled states, accelerations from the equations of motion,
+contact forces, the metrics of Sect 4.1 and Eqs 30-33, and every parameter and setting as attrs.
+
+``build_dataset`` lays out a finished run; ``diverged_dataset`` the same layout for a run that
+the solver gave up on (its metrics NaN, its time series NaN from the fault on).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import asdict
+from importlib.metadata import version
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import xarray as xr
+
+from . import kernels as K
+from . import metrics as M
+from .params import FIELDS, Params
+from .settings import SolverSettings
+
+if TYPE_CHECKING:
+    from .simulate import SimulationError
+
+SIGNALS = ("ax_o", "ay_o", "ax_i", "ay_i")
+#: The steady-state metrics: one value per signal or per run, NaN for a diverged run.
+METRICS = ("ptp", "rms", "rm", "kurtosis", "roller_slip", "roller_slip_rate", "cage_slip_rate",
+           "roller_displacement")
+
+
+def _var(data, dims, units, long_name, **attrs) -> xr.Variable:
+    return xr.Variable(dims, data, attrs={"units": units, "long_name": long_name, **attrs})
+
+
+def param_attrs(params: Params) -> dict[str, Any]:
+    """``param_<name>`` for every field of ``params.FIELDS`` (booleans as 0/1 for netCDF)."""
+    out = {}
+    for name in FIELDS:
+        value = getattr(params, name)
+        out[f"param_{name}"] = int(value) if isinstance(value, (bool, np.bool_)) else value
+    return out
+
+
+def build_dataset(params: Params, settings: SolverSettings, times: np.ndarray,
+                  states: np.ndarray, stats: dict[str, Any]) -> xr.Dataset:
+    """Sampled states, accelerations from the equations of motion, forces, metrics, attrs."""
+    Z = params.Z
+    L = K.layout(Z)
+    nq = L["nq"]
+    p = params.to_array()
+    accel = np.empty_like(states)
+    forces = np.empty((times.size, K.N_ROLLER_FORCES, Z))
+    K.observe(times, states, p, accel, forces)
+    T, R = ("time",), ("time", "roller")
+    data: dict[str, xr.Variable] = {}
+    for ring, label in (("o", "outer ring and pedestal"), ("i", "inner ring and shaft")):
+        for ax in ("x", "y"):
+            i = L[f"{ax}_{ring}"]
+            data[f"{ax}_{ring}"] = _var(states[:, i], T, "m", f"{label} displacement {ax}")
+            data[f"v{ax}_{ring}"] = _var(states[:, nq + i], T, "m s-1", f"{label} velocity {ax}")
+            data[f"a{ax}_{ring}"] = _var(accel[:, nq + i], T, "m s-2", f"{label} acceleration {ax}")
+    data["cage_speed"] = _var(states[:, nq + L["phi_c"]], T, "rad s-1", "cage angular speed")
+    data["spin_speed"] = _var(states[:, nq + L["eta"].start:nq + L["eta"].stop], R, "rad s-1",
+                              "roller spin speed relative to its orbit frame")
+    data["orbit_speed"] = _var(states[:, nq + L["w"].start:nq + L["w"].stop], R, "rad s-1",
+                               "roller revolution speed")
+    data["displacement"] = _var(states[:, L["d"]], R, "m", "roller radial displacement d_j")
+    data["pocket_angle"] = _var(states[:, L["w"]] - states[:, [L["phi_c"]]], R, "rad",
+                                "roller angle from its cage pocket centre")
+    names = [("P_i", "inner race contact force"), ("P_o", "outer race contact force"),
+             ("F_i", "inner race traction force"), ("F_o", "outer race traction force")]
+    for k, (name, long_name) in enumerate(names):
+        data[name] = _var(forces[:, k, :], R, "N", long_name)
+    # ---- metrics (Sect 4.1 and Eqs 30-33)
+    sig = np.stack([data[s].values for s in SIGNALS])
+    S = ("signal",)
+    data["ptp"] = _var(M.ptp(sig), S, "m s-2", "peak-to-peak acceleration")
+    data["rms"] = _var(M.rms(sig), S, "m s-2", "RMS acceleration")
+    data["rm"] = _var(M.rectified_mean(sig), S, "m s-2", "rectified mean acceleration")
+    data["kurtosis"] = _var(M.kurtosis(sig), S, "1", "kurtosis of acceleration (Pearson)")
+    spin = data["spin_speed"].values.mean(axis=0)
+    data["roller_slip"] = _var(M.slip_rate(params.spin_pure, spin), ("roller",), "%",
+                               "roller slip rate, Eq 30, time mean per roller")
+    data["roller_slip_rate"] = _var(M.slip_rate(params.spin_pure, spin.mean()), (), "%",
+                                    "roller slip rate, Eq 30, mean over rollers and time")
+    data["cage_slip_rate"] = _var(M.slip_rate(params.cage_pure, data["cage_speed"].values.mean()),
+                                  (), "%", "cage slip rate, Eq 32, time mean")
+    data["roller_displacement"] = _var(states[:, L["d"]].max(), (), "m",
+                                       "largest roller radial displacement (Fig 10)")
+    ds = xr.Dataset(data, coords={
+        "time": ("time", times, {"units": "s", "long_name": "time"}),
+        "roller": ("roller", np.arange(1, Z + 1), {"units": "1", "long_name": "roller number j"}),
+        "signal": ("signal", np.array(SIGNALS, dtype=object), {"long_name": "acceleration signal"}),
+    })
+    attrs: dict[str, Any] = param_attrs(params)
+    attrs.update({f"solver_{k}": v for k, v in asdict(settings).items() if k != "atol"})
+    attrs.update({f"solver_atol_{k}": v for k, v in settings.atol.items()})
+    attrs.update(stats)
+    attrs.update({"variant": params.variant, "bearstudy_version": version("bearstudy"),
+                  "title": f"bearstudy run: {params.speed:g} r/min, {params.load:g} N, "
+                           f"{params.gravity:g} g, {params.variant} model",
+                  "Conventions": "CF-1.10"})
+    attrs.update({f"frequency_{k}": v for k, v in params.frequencies.items()})
+    ds.attrs.update(attrs)
+    return ds
+
+
+def diverged_dataset(params: Params, settings: SolverSettings, err: SimulationError) -> xr.Dataset:
+    """The layout of a finished run for one that diverged: the samples before the fault, NaN
+    after it, no steady-state metric, and attrs that say when and how it failed."""
+    times = settings.sample_times()
+    states = np.full((times.size, 2 * K.layout(params.Z)["nq"]), np.nan)
+    n_ok = 0
+    if err.partial is not None:
+        n_ok = err.partial[1].shape[0]
+        states[:n_ok] = err.partial[1]
+    stats = {"n_accepted": -1, "n_rejected": -1, "n_rhs": -1, "wall_time_integrate": np.nan}
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # NaN samples: the metrics are replaced below
+        ds = build_dataset(params, settings, times, states, stats)
+    for name in METRICS:
+        ds[name] = ds[name].where(False)  # no steady-state metric exists for a diverged run
+    ds.attrs.update(status="diverged", failure=str(err), failure_time=err.t, failure_step=err.h,
+                    failure_components=", ".join(err.components), samples_before_failure=n_ok)
+    return ds
