@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from bearstudy import SimulationError, open_result, write_result
-from bearstudy.study import Case, aggregate, plan, run_case, value_label
+from bearstudy.aggregate import aggregate
+from bearstudy.plans import Case, plan, value_label
+from bearstudy.runner import run_case
 
 SOLVER = {"duration": 0.012, "settle": 0.002, "max_steps": 100000}
 

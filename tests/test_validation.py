@@ -12,8 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bearstudy import FIELDS, VARIANTS, ParameterError, Params, SolverSettings, simulate
+from bearstudy.plans import ConfigError, plan
 from bearstudy.settings import SOLVER_FIELDS
-from bearstudy.study import ConfigError, plan
 
 NUMERIC = {name: f for name, f in FIELDS.items() if f.choices is None}
 

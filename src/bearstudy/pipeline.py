@@ -14,7 +14,8 @@ from typing import Any
 import xarray as xr
 
 from .io import atomic_path, open_result, write_result
-from .study import Case, Study, aggregate, run_case, study_dims
+from .plans import Case, Study
+from .studies import study_dims
 
 log = logging.getLogger("bearstudy")
 
@@ -47,9 +48,11 @@ def logged(path: str | os.PathLike | None, what: str) -> Iterator[None]:
 
 def simulate_case(spec: Mapping[str, Any], output: str, log_path: str | None = None) -> None:
     """One operating point -> one zarr store."""
+    from .runner import run_case  # Numba: imported only by the jobs that simulate
+
     case = Case.from_spec(spec)
     with logged(log_path, f"simulate {case.study}/{case.name}: {case.params} {case.solver}"):
-        ds = run_case(case, progress=log_path is not None)
+        ds = run_case(case, progress=False)  # no progress frames in the log file
         log.info("status %s, wall %.2f s, %s accepted steps", ds.attrs["status"],
                  ds.attrs.get("wall_time", 0), ds.attrs.get("n_accepted"))
         if ds.attrs["status"] != "ok":
@@ -65,6 +68,8 @@ def study_from_specs(name: str, specs: Sequence[Mapping[str, Any]]) -> Study:
 def aggregate_study(name: str, specs: Sequence[Mapping[str, Any]], inputs: Sequence[str], output: str,
                     log_path: str | None = None) -> None:
     """A study's runs -> one zarr store with the grid as dimensions."""
+    from .aggregate import aggregate
+
     with logged(log_path, f"aggregate {name}: {len(specs)} cases"):
         study = study_from_specs(name, specs)
         paths = dict(zip(study.cases, inputs, strict=True))

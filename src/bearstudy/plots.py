@@ -18,7 +18,7 @@ from scipy import signal as sps  # noqa: E402
 from . import metrics as M  # noqa: E402
 from . import paper  # noqa: E402
 from .io import atomic_path  # noqa: E402
-from .study import variants_of  # noqa: E402
+from .studies import variants_of  # noqa: E402
 
 VARIANT_STYLE = {"consistent": {"ls": "-", "marker": "o"}, "paper": {"ls": "--", "marker": "s", "alpha": 0.8}}
 

@@ -19,7 +19,7 @@ from scipy import stats
 from . import paper
 from .io import atomic_path
 from .params import FIELDS
-from .study import variants_of
+from .studies import variants_of
 
 GAP_FACTOR = 2.0  # a magnitude that differs from the paper's by more than this is investigated
 TREND_RHO = 0.5  # |mean Spearman rho| needed for "increases" / "decreases"

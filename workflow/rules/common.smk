@@ -1,7 +1,7 @@
 # Config validation and the study plan: every check runs here, before any job starts.
 from snakemake.utils import validate
 
-import bearstudy.study as bs
+import bearstudy.plans as bs
 
 
 validate(config, "../schemas/config.schema.yaml")

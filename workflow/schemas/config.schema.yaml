@@ -3,7 +3,7 @@ description: >
   bearstudy workflow config: the studies of the paper's Sects 3-4 and how to simulate them.
   Structure is checked here; every value's range comes from bearstudy.FIELDS and
   bearstudy.SolverSettings (the same definition the API and the CLI use) and is checked by
-  bearstudy.study.plan before any job runs.
+  bearstudy.plans.plan before any job runs.
 type: object
 additionalProperties: false
 required: [studies]

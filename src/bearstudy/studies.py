@@ -1,0 +1,42 @@
+"""The paper's studies by name, and the layout of a study's aggregate store.
+
+The one list of studies (``STUDIES``): the planner, the aggregation, the workflow and the
+report all read it.  Light on purpose (no Numba, no planner): presentation modules import
+``variants_of`` from here.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+
+class StudyKind(NamedTuple):
+    dims: tuple[str, ...]  # the grid dimensions each config must give (after 'variant')
+    description: str  # where in the paper
+
+
+#: The paper's studies and the grid dimensions each must have (Sects 3, 4.1, 4.2, 4.3).
+STUDIES: dict[str, StudyKind] = {
+    "validation": StudyKind((), "Sect 3, Fig 4: 3000 r/min, 20 N, 1 g"),
+    "gravity": StudyKind(("gravity",), "Sect 4.1, Fig 6: grid over gravity"),
+    "load_speed": StudyKind(("load", "speed"), "Sect 4.2, Figs 7-10: grid over load and speed"),
+    "mass_out": StudyKind(("m_out",), "Sect 4.3, Table 2, Fig 11: grid over m_out"),
+    "mass_in": StudyKind(("m_in",), "Sect 4.3, Table 3, Fig 12: grid over m_in"),
+}
+#: The validation case under named changes: what might explain a gap to the paper.
+CAUSES = "causes"
+
+
+def study_names() -> list[str]:
+    """Every study a workflow runs and aggregates, the causes last."""
+    return [*STUDIES, CAUSES]
+
+
+def study_dims(name: str) -> tuple[str, ...]:
+    """The dimensions of a study's aggregate: 'variant' and the paper's grid, or 'cause'."""
+    return ("cause",) if name == CAUSES else ("variant", *STUDIES[name].dims)
+
+
+def variants_of(ds: Any) -> list[str]:
+    """The model variants an aggregate holds, in its order ([] for the causes)."""
+    return [str(v) for v in ds.variant.values] if "variant" in ds.dims else []
