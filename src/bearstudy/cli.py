@@ -1,19 +1,136 @@
-"""Command line: ``bearstudy simulate`` and ``bearstudy show``.
+"""Command line of bearstudy: simulate one operating point, or show a stored run or study.
 
 Bad input exits with status 2 and one line naming the field, the value and the allowed range
-(a traceback only with --debug); a solver fault exits with status 1 and writes nothing.
+(a traceback only with --debug); a solver fault or a start state that cannot be found exits with
+status 1 and writes nothing.  Every option of ``bearstudy simulate`` is generated from the field
+tables (``params.FIELDS``, ``settings.SOLVER_FIELDS``): their unit, long name, default and choices.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from importlib.metadata import version
 from typing import Any
 
-from .params import FIELDS, VARIANTS, ParameterError
+from .params import FIELDS, VARIANTS, Field, ParameterError, Params
+from .settings import SOLVER_FIELDS
+
+DESCRIPTION = ("The cylindrical roller bearing-pedestal model of Li et al.: simulate one operating "
+               "point, or show a stored run or study.")
+#: CLI-only options of `simulate` (not fields of the model or the solver)
+_FLAGS = {"variant", "set", "out", "no_progress"}
 
 
+def _default(name: str, spec: Field, table: str) -> Any:
+    """The field's default; parameters without one yet fall back to the Params dataclass."""
+    default = getattr(spec, "default", None)
+    if default is None and table == "params":
+        default = {f.name: f.default for f in dataclasses.fields(Params)}.get(name)
+    return default
+
+
+def _help(name: str, spec: Field, table: str) -> str:
+    unit = f" [{spec.unit}]" if spec.unit and spec.unit != "1" else ""
+    default = _default(name, spec, table)
+    shown = f"{default:g}" if isinstance(default, float) else str(default).lower() if isinstance(
+        default, bool) else str(default)
+    return f"{spec.long_name}{unit} (default {shown})".replace("%", "%%")
+
+
+def _metavar(spec: Field) -> str:
+    if spec.choices is None:
+        return "X"
+    if set(spec.choices) == {False, True}:
+        return "{true,false}"
+    return "{" + ",".join(str(c) for c in spec.choices) + "}"
+
+
+def _add_fields(group: argparse._ArgumentGroup, fields: Mapping[str, Field], table: str) -> None:
+    for name, spec in fields.items():
+        group.add_argument(f"--{name.replace('_', '-')}", dest=name, default=None,
+                           metavar=_metavar(spec), help=_help(name, spec, table))
+
+
+def _parse(name: str, spec: Field, text: str) -> Any:
+    return spec.parse(name, text)
+
+
+def _parse_set(items: Sequence[str]) -> dict[str, Any]:
+    from .params import did_you_mean
+
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ParameterError(f"--set {item!r} is invalid: allowed is NAME=VALUE")
+        key, value = item.split("=", 1)
+        if key not in FIELDS:
+            raise ParameterError(f"unknown parameter {key!r}{did_you_mean(key, FIELDS)}")
+        out[key] = _parse(key, FIELDS[key], value)
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="bearstudy", description=DESCRIPTION)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {version('bearstudy')}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser(
+        "simulate", help="simulate one operating point and store it as zarr", allow_abbrev=False,
+        usage="%(prog)s --out STORE [--variant V] [--PARAMETER VALUE ...] [--SETTING VALUE ...]",
+        description="Simulate one operating point; print the headline metrics. Defaults: Table 1 "
+                    "of the paper and the Sect 3 validation case (3000 r/min, 20 N, 1 g).")
+    sim.add_argument("--out", required=True, help="output zarr store")
+    sim.add_argument("--no-progress", action="store_true", help="no progress bar")
+    model = sim.add_argument_group("model parameters (bearstudy.FIELDS)")
+    model.add_argument("--variant", choices=tuple(VARIANTS), default="consistent",
+                       help="model variant: presets every switch below not given explicitly "
+                            "(default consistent)")
+    _add_fields(model, FIELDS, "params")
+    model.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                       help="a model parameter by its name, e.g. --set mu_c=0.001 (repeatable)")
+    _add_fields(sim.add_argument_group("solver settings (bearstudy.settings.SOLVER_FIELDS)"),
+                SOLVER_FIELDS, "solver")
+    show = sub.add_parser("show", help="print a stored run or study: status, metrics, settings",
+                          description="Print what a store holds: a run's status, metrics and "
+                                      "settings, or a study's grid and metric table.")
+    show.add_argument("store", help="a zarr store written by bearstudy")
+    return parser
+
+
+# ---------------------------------------------------------------------------- simulate
+class _NoStart(RuntimeError):
+    """The equilibrium start state could not be found (exit status 1)."""
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from .io import write_result
+    from .settings import SolverSettings
+    from .simulate import simulate
+
+    values: dict[str, Any] = {name: _parse(name, spec, getattr(args, name))
+                              for name, spec in FIELDS.items() if getattr(args, name) is not None}
+    values.update(_parse_set(args.set))
+    params = Params.from_dict(values, variant=args.variant)
+    solver = {name: _parse(name, spec, getattr(args, name))
+              for name, spec in SOLVER_FIELDS.items() if getattr(args, name) is not None}
+    settings = SolverSettings(**solver)
+    from .equilibrium import EquilibriumError  # Numba: only when a run starts
+
+    try:
+        ds = simulate(params, settings, progress=not args.no_progress)
+    except EquilibriumError as exc:
+        raise _NoStart(f"no equilibrium start: {' '.join(str(exc).split())}") from exc
+    write_result(ds, args.out)
+    print(_headline(ds))
+    print(f"wrote {args.out} ({ds.attrs['n_accepted']} steps, {ds.attrs['n_rhs']} RHS calls, "
+          f"{ds.attrs['wall_time']:.2f} s)")
+    return 0
+
+
+# ---------------------------------------------------------------------------- show
 def _headline(ds) -> str:
     lines = [ds.attrs.get("title", "bearstudy run")]
     lines.append(f"{'signal':<8}{'PTP':>12}{'RMS':>12}{'RM':>12}{'K':>10}   [m s-2]")
@@ -26,109 +143,73 @@ def _headline(ds) -> str:
     return "\n".join(lines)
 
 
-def _settings_text(ds) -> str:
+def _status_line(ds) -> str:
+    """'status: ok', or when and why a run failed."""
+    status = ds.attrs.get("status", "ok")
+    if status == "ok":
+        return "status: ok"
+    t = float(ds.attrs.get("failure_time", float("nan")))
+    n = ds.attrs.get("samples_before_failure", 0)
+    return (f"status: {status} at t = {t:.6g} s, {n} of {ds.sizes.get('time', 0)} samples before it: "
+            f"{ds.attrs.get('failure', '')}")
+
+
+def _settings_text(ds, counters: bool = True) -> str:
     keys = sorted(k for k in ds.attrs if k.startswith(("param_", "solver_")))
     rows = [f"  {k:<28} {ds.attrs[k]}" for k in keys]
-    extra = ["variant", "n_accepted", "n_rejected", "n_rhs", "wall_time", "bearstudy_version"]
+    extra = ["variant", *(["n_accepted", "n_rejected", "n_rhs"] if counters else []), "wall_time",
+             "bearstudy_version"]
     rows += [f"  {k:<28} {ds.attrs[k]}" for k in extra if k in ds.attrs]
     return "settings:\n" + "\n".join(rows)
 
 
-def _parse_set(items: Sequence[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items:
-        if "=" not in item:
-            raise ParameterError(f"--set {item!r} is invalid: allowed is NAME=VALUE")
-        key, value = item.split("=", 1)
-        spec = FIELDS.get(key)
-        if spec is not None and spec.choices is not None:
-            if set(spec.choices) == {False, True}:
-                if value.lower() not in ("true", "false", "1", "0"):
-                    raise ParameterError(f"{key} = {value!r} is invalid: allowed is true or false")
-                out[key] = value.lower() in ("true", "1")
-            else:
-                out[key] = value
-        else:
-            try:
-                out[key] = float(value)
-            except ValueError:
-                raise ParameterError(f"{key} = {value!r} is invalid: allowed is a number") from None
-    return out
+def _study_text(ds) -> str:
+    """A study store: its grid (dims and coords) and one row of metrics per grid point."""
+    import json
 
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bearstudy", description=__doc__.splitlines()[0])
-    parser.add_argument("--debug", action="store_true", help="show tracebacks")
-    sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="simulate one operating point and store it as zarr",
-                         description="Simulate one operating point; print the headline metrics.")
-    sim.add_argument("--speed", type=float, default=3000.0, help="shaft speed n [r/min] (3000)")
-    sim.add_argument("--load", type=float, default=20.0, help="load amplitude F_a [N] (20)")
-    sim.add_argument("--gravity", type=float, default=1.0, help="gravity [multiples of g0] (1)")
-    sim.add_argument("--m-in", type=float, default=None, help="shaft + inner ring mass [kg] (7.25)")
-    sim.add_argument("--m-out", type=float, default=None, help="outer ring + pedestal mass [kg] (6.97)")
-    sim.add_argument("--load-mode", choices=("sine", "constant"), default="sine",
-                     help="Eq 26 sine load, or a constant load (sine)")
-    sim.add_argument("--variant", choices=tuple(VARIANTS), default="consistent",
-                     help="model variant: consistent, or the paper as printed (consistent)")
-    sim.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                     help="any other model parameter, e.g. --set mu_c=0.001 (repeatable)")
-    sim.add_argument("--duration", type=float, default=1.0, help="simulated time [s] (1.0)")
-    sim.add_argument("--settle", type=float, default=0.2, help="settling time not sampled [s] (0.2)")
-    sim.add_argument("--sample-rate", type=float, default=20000.0, help="output rate [Hz] (20000)")
-    sim.add_argument("--method", choices=("rk4", "dp54", "dop853"), default="dop853",
-                     help="integrator (dop853)")
-    sim.add_argument("--rtol", type=float, default=None, help="relative tolerance")
-    sim.add_argument("--atol-scale", type=float, default=None,
-                     help="factor on every group's absolute tolerance (1)")
-    sim.add_argument("--h", type=float, default=None, help="RK4 step size [s]")
-    sim.add_argument("--max-steps", type=int, default=None,
-                     help="step budget: past it the run fails with exit status 1")
-    sim.add_argument("--initial", choices=("equilibrium", "zero"), default="equilibrium",
-                     help="initial state (equilibrium)")
-    sim.add_argument("--out", required=True, help="output zarr store")
-    sim.add_argument("--no-progress", action="store_true", help="no progress bar")
-    show = sub.add_parser("show", help="print the metrics and settings of a stored run",
-                          description="Print the metrics and settings of a stored run.")
-    show.add_argument("store", help="a zarr store written by bearstudy")
-    return parser
-
-
-def _simulate(args: argparse.Namespace) -> int:
-    from .io import write_result
-    from .settings import SolverSettings
-    from .simulate import simulate
-
-    values: dict[str, Any] = {"speed": args.speed, "load": args.load, "gravity": args.gravity,
-                              "load_mode": args.load_mode, "variant": args.variant}
-    if args.m_in is not None:
-        values["m_in"] = args.m_in
-    if args.m_out is not None:
-        values["m_out"] = args.m_out
-    values.update(_parse_set(args.set))
-    from .params import Params
-
-    params = Params.from_dict(values)
-    solver: dict[str, Any] = {"duration": args.duration, "settle": args.settle,
-                              "sample_rate": args.sample_rate, "method": args.method,
-                              "initial": args.initial}
-    for key in ("rtol", "atol_scale", "h", "max_steps"):
-        if getattr(args, key) is not None:
-            solver[key] = getattr(args, key)
-    settings = SolverSettings(**solver)
-    ds = simulate(params, settings, progress=not args.no_progress)
-    write_result(ds, args.out)
-    print(_headline(ds))
-    print(f"wrote {args.out} ({ds.attrs['n_accepted']} steps, {ds.attrs['n_rhs']} RHS calls, "
-          f"{ds.attrs['wall_time']:.2f} s)")
-    return 0
+    lines = [ds.attrs.get("title", "bearstudy study"),
+             f"study: {ds.attrs.get('study')}, {ds.attrs.get('n_cases')} cases, bearstudy "
+             f"{ds.attrs.get('bearstudy_version', '?')}"]
+    grid = [d for d in ds["ptp"].dims if d != "signal"]
+    lines.append("dims: " + ", ".join(f"{d} ({ds.sizes[d]})" for d in ds.dims))
+    for d in grid:
+        unit = ds[d].attrs.get("units", "")
+        values = ", ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in ds[d].values.tolist())
+        lines.append(f"  {d}{f' [{unit}]' if unit else ''}: {values}")
+    table = ds[["roller_slip_rate", "cage_slip_rate", "roller_displacement", "diverged"]]
+    for m in ("ptp", "rms"):
+        table[f"{m}_ax_o"] = ds[m].sel(signal="ax_o", drop=True)
+    df = table.to_dataframe()[["ptp_ax_o", "rms_ax_o", "roller_slip_rate", "cage_slip_rate",
+                               "roller_displacement", "diverged"]]
+    df = df.rename(columns={"ptp_ax_o": "PTP ax_o [m s-2]", "rms_ax_o": "RMS ax_o [m s-2]",
+                            "roller_slip_rate": "roller slip [%]", "cage_slip_rate": "cage slip [%]",
+                            "roller_displacement": "roller disp. [m]"})
+    failed = df.pop("diverged").astype(bool)
+    text = df.map(lambda x: f"{x:.4g}").astype(object)
+    text[failed] = "-"
+    text["status"] = ["failed" if f else "ok" for f in failed]
+    lines.append("metrics per case (a failed run has none):")
+    lines.append(text.to_string())
+    failures = json.loads(ds.attrs.get("failures", "{}"))
+    for case, msg in failures.items():
+        lines.append(f"failed: {case}: {msg}")
+    return "\n".join(lines)
 
 
 def _show(args: argparse.Namespace) -> int:
     from .io import open_result
 
     ds = open_result(args.store, load=False)
+    if "n_cases" in ds.attrs:  # an aggregate of a study
+        print(_study_text(ds))
+        return 0
+    if ds.attrs.get("status", "ok") != "ok":
+        print(ds.attrs.get("title", "bearstudy run"))
+        print(_status_line(ds))
+        print(_settings_text(ds, counters=False))
+        return 0
     print(_headline(ds))
+    print(_status_line(ds))
     print(_settings_text(ds))
     return 0
 
@@ -147,6 +228,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"bearstudy: error: {exc}", file=sys.stderr)
         return 2
     except SimulationError as exc:
+        if args.debug:
+            raise
+        print(f"bearstudy: simulation failed: {exc}", file=sys.stderr)
+        return 1
+    except _NoStart as exc:
         if args.debug:
             raise
         print(f"bearstudy: simulation failed: {exc}", file=sys.stderr)

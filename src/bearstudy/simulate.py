@@ -1,22 +1,23 @@
 """The driver of one operating point: integrate from the start state, sample at a fixed rate,
 and lay the result out as a Dataset (``dataset``).  Settings: ``settings``; the state layout and
-the right-hand side: ``kernels``; the integrators: ``integrators``."""
+the right-hand side: ``kernels``; the integrators: ``integrators``.
+
+Numba, the integrators and xarray are imported when a run starts, not with this module, so that
+``import bearstudy`` stays light (issue 11)."""
 
 from __future__ import annotations
 
 import time
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
-from . import integrators as I
-from . import kernels as K
-from .dataset import build_dataset
-from .equilibrium import equilibrium_state, zero_state
 from .params import FIELDS, VARIANTS, ParameterError, Params, did_you_mean
 from .settings import SOLVER_FIELDS, SolverSettings
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 class SimulationError(RuntimeError):
@@ -30,6 +31,9 @@ class SimulationError(RuntimeError):
 
 
 def _fail(status: int, info: np.ndarray, Z: int, y: np.ndarray) -> SimulationError:
+    from . import integrators as I
+    from . import kernels as K
+
     names = K.state_names(Z)
     comps = []
     bad = int(info[2])
@@ -47,6 +51,10 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
               progress: bool = False) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Integrate from t = 0 to ``settings.duration``.  Returns (sample times, sampled states,
     counters).  Raises SimulationError on a solver fault: never a truncated result."""
+    from . import integrators as I
+    from . import kernels as K
+    from .equilibrium import equilibrium_state, zero_state
+
     p = params.to_array()
     if y0 is None:
         y0 = equilibrium_state(params) if settings.initial == "equilibrium" else zero_state(params)
@@ -125,6 +133,8 @@ def simulate(params: Params | None = None, settings: SolverSettings | None = Non
             if key not in known:
                 raise ParameterError(f"unknown parameter {key!r}{did_you_mean(key, known | set(FIELDS))}")
         settings = replace(settings, **s_over)
+    from .dataset import build_dataset
+
     times, states, stats = integrate(params, settings, progress=progress)
     ds = build_dataset(params, settings, times, states, stats)
     ds.attrs["wall_time"] = time.perf_counter() - start
