@@ -256,11 +256,27 @@ def test_dataset_errors_name_the_field():
         E.envelope_analysis(ds.drop_attrs())
 
 
+def test_roller_picks_that_rollers_spin():
+    ds = fake_run(duration=0.2)
+    ds["spin_speed"][:, 4] *= 0.9  # roller 5 slips 10 % more
+    _, all_ = E.dataset_frequencies(ds)
+    _, five = E.dataset_frequencies(ds, roller=5)
+    _, one = E.dataset_frequencies(ds, roller=1)
+    assert five["bsf"] == pytest.approx(0.9 * one["bsf"], rel=1e-3)
+    assert one["bsf"] > all_["bsf"] > five["bsf"] and five["bpfo"] == all_["bpfo"]
+    with pytest.raises(ParameterError, match=r"^roller = 14 is invalid: allowed is an integer 1 ... 13"):
+        E.dataset_frequencies(ds, roller=14)
+
+
 def test_start_trims_the_window_and_the_speeds():
     ds = fake_run(duration=0.5)
+    late = ds.time.values >= 0.35
+    ds["cage_speed"][~late] *= 0.5  # a start-up transient that ``start`` must leave out
     res = E.envelope_analysis(ds, band=(3000.0, 5000.0), start=0.35)
     assert res.attrs["envelope_resolution"] == pytest.approx(1 / 0.25, rel=1e-3)
     assert res.attrs["envelope_start"] == 0.35
+    f_late = float(ds.cage_speed[late].mean()) / (2 * np.pi)
+    assert float(res.line_frequency_effective.sel(line="ftf")) == pytest.approx(f_late, rel=1e-12)
 
 
 # ------------------------------------------------------------------- figure

@@ -126,17 +126,27 @@ def _lines(Z: int, f_s: float, ftf: float, bsf: float) -> dict[str, float]:
             "2bsf": 2.0 * bsf}
 
 
-def dataset_frequencies(ds: xr.Dataset, start: float | None = None) -> Frequencies:
+def dataset_frequencies(ds: xr.Dataset, start: float | None = None, roller: int | None = None) -> Frequencies:
     """:func:`characteristic_frequencies` of a bearstudy run: geometry and speed from the
     ``param_*`` attrs, effective values from the time mean of ``cage_speed`` and of ``spin_speed``
-    (over time and rollers) from ``start`` [s] on."""
+    from ``start`` [s] on, over all rollers or over the one numbered ``roller`` (1 ... Z: the
+    defective roller, whose own spin sets its defect frequency)."""
     missing = [k for k in ("param_r_r", "param_r_m", "param_Z", "param_speed") if k not in ds.attrs]
     if missing:
         raise ParameterError(f"dataset attrs {', '.join(missing)} are missing: a bearstudy run has them")
     if start is not None:
         ds = ds.sel(time=slice(start, None))
     cage = float(ds["cage_speed"].mean()) if "cage_speed" in ds else None
-    spin = float(ds["spin_speed"].mean()) if "spin_speed" in ds else None
+    spin = None
+    if "spin_speed" in ds:
+        sp = ds["spin_speed"]
+        if roller is not None:
+            numbers = [int(r) for r in ds["roller"].values]
+            if roller not in numbers:
+                raise ParameterError(f"roller = {roller!r} is invalid: allowed is an integer "
+                                     f"{min(numbers)} ... {max(numbers)}")
+            sp = sp.sel(roller=roller)
+        spin = float(sp.mean())
     a = ds.attrs
     return characteristic_frequencies(a["param_r_r"], a["param_r_m"], a["param_Z"], a["param_speed"],
                                       cage_speed=cage, spin_speed=spin)
@@ -342,7 +352,7 @@ def _signal_and_rate(ds: xr.Dataset, signal: str, start: float | None) -> tuple[
 
 def envelope_analysis(ds: xr.Dataset, signal: str = "ax_o", band: tuple[float, float] | None = None, *,
                       harmonics: int = 3, tolerance: float = 0.01, bins: float = 1.0, order: int = 4,
-                      pad: int = 4, start: float | None = None,
+                      pad: int = 4, start: float | None = None, roller: int | None = None,
                       window_lengths: tuple[int, ...] = DEFAULT_WINDOW_LENGTHS,
                       min_bandwidth: float | None = None, min_frames: int = 256,
                       spectrum_max: float | None = None) -> xr.Dataset:
@@ -350,11 +360,12 @@ def envelope_analysis(ds: xr.Dataset, signal: str = "ax_o", band: tuple[float, f
 
     ``band`` None chooses the band by spectral kurtosis, among bands at least ``min_bandwidth``
     [Hz] wide (default: 3 x the highest fundamental line, so that the envelope keeps its lines).
-    The line amplitudes are read around the *effective* frequencies.  ``spectrum_max`` [Hz]
+    The line amplitudes are read around the *effective* frequencies (BSF from the spin of
+    ``roller`` alone when given, see :func:`dataset_frequencies`).  ``spectrum_max`` [Hz]
     (default: (harmonics + 1) x the highest line) caps the stored envelope spectrum.
     """
     x, fs = _signal_and_rate(ds, signal, start)
-    kin, eff = dataset_frequencies(ds, start)
+    kin, eff = dataset_frequencies(ds, start, roller)
     top = max(eff[k] for k in LINES)
     if min_bandwidth is None:
         min_bandwidth = min(3.0 * top, 0.4 * fs)
@@ -415,6 +426,7 @@ def envelope_analysis(ds: xr.Dataset, signal: str = "ax_o", band: tuple[float, f
         "envelope_resolution": spec.resolution, "envelope_pad": int(pad),
         "envelope_tolerance": float(tolerance), "envelope_bins": float(bins),
         "envelope_start": math.nan if start is None else float(start),
+        "envelope_roller": 0 if roller is None else int(roller),
     })
     return out
 
