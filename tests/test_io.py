@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +40,7 @@ def test_broken_and_foreign_stores_give_clear_errors(tmp_path):
     (tmp_path / "junk.zarr" / "zarr.json").write_text("{not json")
     with pytest.raises(ResultError, match="not a readable zarr store"):
         open_result(tmp_path / "junk.zarr")
-    xr.Dataset({"a": ("x", np.arange(3))}).to_zarr(tmp_path / "foreign.zarr")
+    xr.Dataset({"a": ("x", np.arange(3))}).to_zarr(tmp_path / "foreign.zarr", consolidated=False)
     with pytest.raises(ResultError, match="not a bearstudy result"):
         open_result(tmp_path / "foreign.zarr")
 
@@ -62,7 +63,7 @@ def test_temporary_of_a_dead_writer_is_swept_and_never_reads_as_complete(ds, tmp
     stale = tmp_path / f".run.zarr.tmp-{dead.pid}-deadbeef"
     body = ds.copy()
     del body.attrs["bearstudy_version"]
-    body.to_zarr(stale)  # what a writer killed before its last step leaves
+    body.to_zarr(stale, consolidated=False)  # what a writer killed before its last step leaves
     with pytest.raises(ResultError, match="not a bearstudy result"):
         open_result(stale)
     alive = tmp_path / f".run.zarr.tmp-{os.getpid() + 0}-cafecafe"
@@ -132,3 +133,30 @@ def test_workflow_job_killed_while_writing_leaves_nothing_and_rerun_finishes(tmp
     snakemake(work, "-j1", str(target), config="kill.yaml")
     assert open_result(work / target).sizes["time"] == 20000
     assert not list(runs.glob(".consistent_base.zarr.tmp-*"))
+
+
+def test_stores_are_consolidated_and_keep_their_variable_order(tmp_path):
+    ds = simulate(duration=0.006, settle=0.001)
+    path = write_result(ds, tmp_path / "run.zarr")
+    (path / ".snakemake_timestamp").touch()  # what snakemake leaves in a directory() output
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plain = xr.open_zarr(path)
+        ours = open_result(path)
+    assert list(plain.data_vars) == sorted(ds.data_vars, key=str.casefold)  # zarr 3: by name
+    assert list(ours.data_vars) == list(ds.data_vars)  # the layout's order
+    assert "bearstudy_variables" not in ours.attrs
+
+
+def test_workflow_written_stores_open_plainly_without_warning(tmp_path):
+    work = copy_workflow(tmp_path / "w")
+    snakemake(work, "-j1", "results/validation.zarr")
+    runs = work / "results" / "runs" / "validation"
+    stores = [work / "results" / "validation.zarr", *runs.glob("*.zarr")]
+    assert len(stores) == 3
+    for store in stores:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            ds = xr.open_zarr(store)
+        assert "ptp" in ds and ds.attrs["bearstudy_version"]
+        assert list(open_result(store).data_vars)[0] in ("ptp", "x_o")

@@ -1,6 +1,7 @@
 """Input validation from one definition (bearstudy.FIELDS) for the API, the CLI and the workflow
 config: every bad value names the field, the value and the allowed range."""
 
+import dataclasses
 import math
 import subprocess
 import sys
@@ -155,27 +156,42 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path):
     assert proc.returncode != 0 and "Traceback" in proc.stderr
 
 
-def test_schema_defaults_are_the_package_defaults():
-    """One definition: the schema's solver defaults are SolverSettings', its choices FIELDS'."""
-    from dataclasses import fields
+def test_schema_sets_no_default_of_the_package():
+    """One definition: the solver settings, the variants and the studies are the package's; the
+    schema names them but injects no default of its own (snakemake's validate would make it a
+    live value), and snakemake's validation of a config without them leaves them unset."""
+    from snakemake.utils import validate
 
-    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    from bearstudy.plans import DEFAULT_VARIANTS
+    from bearstudy.studies import STUDIES
+
+    path = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+    schema = yaml.safe_load(path.read_text())
     solver = schema["properties"]["solver"]["properties"]
-    defaults = {f.name: f.default for f in fields(SolverSettings) if f.name != "atol"}
-    assert set(solver) - {"atol"} == set(defaults)
-    for name, value in defaults.items():
-        assert solver[name]["default"] == value, name
-        assert solver[name]["description"], name
-    assert solver["method"]["enum"] == list(SOLVER_FIELDS["method"].choices)
-    assert schema["properties"]["variants"]["items"]["enum"] == list(VARIANTS)
+    assert set(solver) == set(SOLVER_FIELDS) | {"atol"}
+    for name, sub in solver.items():
+        assert "default" not in sub and "enum" not in sub and sub["description"], name
+    assert "default" not in schema["properties"]["variants"]
+    assert "enum" not in schema["properties"]["variants"]["items"]
+    assert "properties" not in schema["properties"]["studies"]  # the list: bearstudy.studies.STUDIES
+    cfg = tiny()
+    del cfg["variants"]
+    cfg["solver"] = {}
+    validate(cfg, str(path))
+    assert cfg["solver"] == {} and "variants" not in cfg
+    assert set(plan(cfg)) == {*STUDIES, "causes"}
+    assert {c.coords["variant"] for c in plan(cfg)["gravity"].cases.values()} == set(DEFAULT_VARIANTS)
+    package = {f.name: f.default for f in dataclasses.fields(SolverSettings) if f.name != "atol"}
+    assert package == {name: spec.default for name, spec in SOLVER_FIELDS.items()}
 
     def walk(node, path):
         if isinstance(node, dict):
             if "properties" in node:
                 for key, sub in node["properties"].items():
                     assert "description" in sub or "$ref" in sub, f"{path}.{key} has no description"
-                    assert "default" in sub or key in node.get("required", []) or "$ref" in sub, \
-                        f"{path}.{key} has no default"
+                    package_default = path == "config.solver" or f"{path}.{key}" == "config.variants"
+                    assert ("default" in sub or key in node.get("required", []) or "$ref" in sub
+                            or package_default), f"{path}.{key} has no default"
                     walk(sub, f"{path}.{key}")
             for key in ("items", "$defs"):
                 if key in node:

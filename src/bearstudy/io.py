@@ -1,4 +1,11 @@
-"""Zarr result stores: written atomically, opened with a clear error when broken or foreign."""
+"""Zarr result stores: written atomically, opened with a clear error when broken or foreign.
+
+Every store carries consolidated metadata, so that a plain ``xarray.open_zarr(path)`` opens it
+without a warning and without listing the directory (Snakemake's ``.snakemake_timestamp``
+marker inside a ``directory()`` output is then never looked at).  Zarr 3 writes the
+consolidated members sorted by name, so plain ``open_zarr`` gives the variables in alphabetical
+order; :func:`open_result` gives them in the order they were written (the ``ORDER`` attribute).
+"""
 
 from __future__ import annotations
 
@@ -13,6 +20,7 @@ from pathlib import Path
 import xarray as xr
 
 MARKER = "bearstudy_version"  # attribute every complete bearstudy store carries
+ORDER = "bearstudy_variables"  # the data variables in the order they were written
 
 
 class ResultError(OSError):
@@ -71,8 +79,12 @@ def write_result(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     try:
         body = ds.copy(deep=False)
         marker = body.attrs.pop(MARKER, "unknown")
-        body.to_zarr(tmp, mode="w", consolidated=False)
-        zarr.open_group(tmp, mode="r+").attrs[MARKER] = marker
+        body.attrs[ORDER] = " ".join(map(str, body.data_vars))
+        with warnings.catch_warnings():  # "consolidated metadata is not part of the zarr 3 spec"
+            warnings.filterwarnings("ignore", message="Consolidated metadata", category=UserWarning)
+            body.to_zarr(tmp, mode="w", consolidated=False)
+            zarr.open_group(tmp, mode="r+").attrs[MARKER] = marker
+            zarr.consolidate_metadata(tmp)  # last: the marker is in it
         if path.exists():
             old = path.with_name(f".{path.name}.old-{uuid.uuid4().hex[:8]}")
             os.replace(path, old)
@@ -92,9 +104,15 @@ def open_result(path: str | os.PathLike, load: bool = True) -> xr.Dataset:
     if not path.exists():
         raise ResultError(f"{path}: no such result store")
     try:
-        with warnings.catch_warnings():  # snakemake's timestamp file inside a directory() output
-            warnings.filterwarnings("ignore", message=".*snakemake_timestamp.*")
-            ds = xr.open_zarr(path, consolidated=False)
+        try:
+            ds = xr.open_zarr(path, consolidated=True)
+        except Exception:  # a store written before stores were consolidated (bearstudy 0.1)
+            with warnings.catch_warnings():  # snakemake's timestamp file inside a directory() output
+                warnings.filterwarnings("ignore", message=".*snakemake_timestamp.*")
+                ds = xr.open_zarr(path, consolidated=False)
+        order = ds.attrs.pop(ORDER, "").split()
+        if order and set(order) == set(ds.data_vars):
+            ds = ds[order]
         if load:
             ds = ds.load()
     except Exception as exc:  # zarr/xarray raise many kinds here; the user needs one message

@@ -1,4 +1,4 @@
-REPORT_STUDIES = ["validation", "gravity", "load_speed", "mass_out", "mass_in", "causes"]
+REPORT_STUDIES = list(PLAN)  # every study, the causes last (bearstudy.studies.study_names)
 
 
 rule write_report:

@@ -10,45 +10,43 @@ required: [studies]
 properties:
   variants:
     description: >
-      Model variants to run every study with: 'consistent' (the default model) and/or 'paper'
-      (the equations as printed, docs/model.md). A paper-variant run that diverges is recorded,
-      not fatal.
+      Model variants to run every study with (bearstudy.VARIANTS): 'consistent' (the default
+      model), 'paper' (the equations as printed, docs/model.md), ... A run of a variant other than
+      'consistent' that diverges is recorded, not fatal. Default: bearstudy.plans.DEFAULT_VARIANTS.
     type: array
-    items: {enum: [consistent, paper]}
+    items: {type: string}
     minItems: 1
     uniqueItems: true
-    default: [consistent, paper]
   params:
     description: Parameter overrides for every case (names as in bearstudy.FIELDS; Table 1 otherwise).
     type: object
     default: {}
   solver:
-    description: Solver and sampling settings for every case (bearstudy.SolverSettings fields).
+    description: >
+      Solver and sampling settings for every case: the fields of bearstudy.settings.SOLVER_FIELDS
+      (their ranges and defaults are the package's, checked by bearstudy.plans.plan; this schema
+      sets no solver default of its own).
     type: object
     default: {}
     properties:
-      duration: {type: number, default: 1.0, description: "simulated time [s]"}
-      settle: {type: number, default: 0.2, description: "time discarded before sampling [s], < duration"}
-      sample_rate: {type: number, default: 20000.0, description: "output sample rate [Hz]; the paper's tests used 20 kHz"}
-      method: {enum: [rk4, dp54, dop853], default: dop853, description: integrator}
-      rtol: {type: number, default: 1.0e-7, description: relative tolerance}
-      atol_scale: {type: number, default: 1.0, description: factor on every absolute tolerance}
-      atol: {type: object, default: {}, description: "absolute tolerance per state group (bearstudy.settings.ATOL_GROUPS)"}
-      h: {type: number, default: 2.0e-7, description: "RK4 step [s]"}
-      max_step: {type: number, default: 1.0e-4, description: "largest adaptive step [s]"}
-      max_steps: {type: integer, default: 200000000, description: "step budget per run; past it a run fails (default model) or is recorded as diverged"}
-      initial: {enum: [equilibrium, zero], default: equilibrium, description: "initial state"}
+      duration: {type: number, description: "simulated time [s]"}
+      settle: {type: number, description: "time discarded before sampling [s], < duration"}
+      sample_rate: {type: number, description: "output sample rate [Hz]; the paper's tests used 20 kHz"}
+      method: {type: string, description: "integrator (bearstudy.integrators.METHODS)"}
+      rtol: {type: number, description: relative tolerance}
+      atol_scale: {type: number, description: factor on every absolute tolerance}
+      atol: {type: object, description: "absolute tolerance per state group (bearstudy.settings.ATOL_GROUPS)"}
+      h: {type: number, description: "RK4 step [s]"}
+      max_step: {type: number, description: "largest adaptive step [s]"}
+      max_steps: {type: integer, description: "step budget per run; past it a run fails (default model) or is recorded as diverged"}
+      initial: {type: string, description: "initial state: equilibrium or zero"}
   studies:
-    description: The paper's studies; each has a base point, a grid and optional solver overrides.
+    description: >
+      The paper's studies (bearstudy.studies.STUDIES: validation, gravity, load_speed, mass_out,
+      mass_in), each with a base point, a grid and optional solver overrides; the planner checks
+      that every study is given and that its grid has the study's dimensions.
     type: object
-    additionalProperties: false
-    required: [validation, gravity, load_speed, mass_out, mass_in]
-    properties:
-      validation: {$ref: "#/$defs/study", description: "Sect 3, Fig 4: 3000 r/min, 20 N, 1 g"}
-      gravity: {$ref: "#/$defs/study", description: "Sect 4.1, Fig 6: grid over gravity"}
-      load_speed: {$ref: "#/$defs/study", description: "Sect 4.2, Figs 7-10: grid over load and speed"}
-      mass_out: {$ref: "#/$defs/study", description: "Sect 4.3, Table 2, Fig 11: grid over m_out"}
-      mass_in: {$ref: "#/$defs/study", description: "Sect 4.3, Table 3, Fig 12: grid over m_in"}
+    additionalProperties: {$ref: "#/$defs/study"}
   causes:
     description: >
       Changes to the validation case that might explain a gap between our magnitudes and the
