@@ -295,3 +295,14 @@ def test_envelope_figure_marks_the_lines():
     fig.savefig(io.BytesIO(), format="png")
     with pytest.raises(ValueError, match="add_envelope"):
         plot_envelope_spectrum(fake_run())
+
+
+def test_envelope_text_lists_every_line():
+    ds = E.add_envelope(fake_run("bpfo"), band=(3000.0, 5000.0))
+    text = E.envelope_text(ds)
+    assert text.startswith("envelope of ax_o: band 3000 ... 5000 Hz (given)")
+    rows = {ln.split()[0]: ln.split() for ln in text.splitlines()[2:]}
+    assert list(rows) == list(E.LINES)
+    f_eff = float(ds.line_frequency_effective.sel(line="bpfo"))
+    assert float(rows["bpfo"][2]) == pytest.approx(f_eff, rel=1e-3)
+    assert E.envelope_text(fake_run()) == ""

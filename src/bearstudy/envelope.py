@@ -438,3 +438,37 @@ def add_envelope(ds: xr.Dataset, signal: str = "ax_o", band: tuple[float, float]
     out = ds.merge(res, combine_attrs="override")
     out.attrs = {**ds.attrs, **res.attrs}
     return out
+
+
+def envelope_text(ds: xr.Dataset) -> str:
+    """The envelope results of a run as a text table (for ``bearstudy show``): per line the
+    kinematic and effective frequency, the detected peak and its deviations, the amplitude at each
+    harmonic and the shaft sidebands of the fundamental; '' when ``ds`` holds none."""
+    if "envelope_amplitude" not in ds:
+        return ""
+    import pandas as pd
+
+    amp = ds["envelope_amplitude"]
+    units = amp.attrs.get("units", "")
+    rows = {}
+    for k in ds["line"].values:
+        sel = ds.sel(line=k)
+        row = {"f_kin": float(sel.line_frequency_kinematic),
+               "f_eff": float(sel.line_frequency_effective),
+               "peak": float(sel.envelope_peak_frequency.isel(harmonic=0)),
+               "dev_kin%": float(sel.peak_deviation_kinematic.isel(harmonic=0)),
+               "dev_eff%": float(sel.peak_deviation_effective.isel(harmonic=0))}
+        for h in ds["harmonic"].values:
+            row[f"A_{int(h)}x"] = float(sel.envelope_amplitude.sel(harmonic=h))
+        if "sideband_amplitude" in ds:
+            lo, hi = (float(v) for v in sel.sideband_amplitude.isel(harmonic=0).values)
+            row["A_1x-fs"], row["A_1x+fs"] = lo, hi
+        rows[str(k)] = row
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    head = (f"envelope of {ds.attrs.get('envelope_signal', '?')}: band "
+            f"{float(ds.envelope_band_low):.0f} ... {float(ds.envelope_band_high):.0f} Hz "
+            f"({ds.attrs.get('envelope_band_method', '?')}"
+            + (f", SK {float(ds.envelope_band_sk):.2f}" if np.isfinite(float(ds.envelope_band_sk)) else "")
+            + f"), resolution {ds.attrs.get('envelope_resolution', math.nan):.3g} Hz; frequencies "
+            f"[Hz], peak deviations [%] at the fundamental, envelope amplitudes A [{units}]")
+    return head + "\n" + table.to_string(float_format=lambda v: f"{v:.4g}")
