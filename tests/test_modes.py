@@ -16,20 +16,18 @@ from bearstudy.modes import (
     add_cli,
     amplification,
     campbell,
+    collective_pocket_growth,
     damping_table,
     fd_jacobian,
     find_mode,
-    linearise,
     load_peak_time,
     modes,
     run_cli,
     stability_function,
 )
-from bearstudy.simulate import SolverSettings, integrate
 
 P0 = Params()
 Z = P0.Z
-NQ = 3 * Z + 5
 
 
 def test_fd_jacobian_reproduces_a_damped_oscillator():
@@ -55,6 +53,13 @@ def test_pedestal_mode_in_isolation():
     f = math.sqrt(P0.k / P0.m_out - sigma**2) / (2 * math.pi)  # 232.6 Hz
     np.testing.assert_allclose(ped["frequency"], f, rtol=0.01)
     np.testing.assert_allclose(-ped["growth_rate"], sigma, rtol=0.01)
+    # Eq 24 as printed (Gamma_o = d_j): no contact force depends on the outer ring's position,
+    # so its mode is the pedestal's own, with the bearing loaded (at the load peak)
+    printed = modes(outer_contact="paper", t=load_peak_time(P0))
+    ped = printed[printed["label"] == "outer ring/pedestal"]
+    assert len(ped) == 2
+    np.testing.assert_allclose(ped["frequency"], f, rtol=1e-3)
+    np.testing.assert_allclose(-ped["growth_rate"], sigma, rtol=1e-3)
 
 
 def test_loaded_bearing_carries_the_shaft_with_the_pedestal():
@@ -115,8 +120,8 @@ def test_stability_functions_match_closed_forms():
 def test_damping_table_flags_a_coarse_fixed_step():
     """RK4 at h = 1 us leaves 23 % of the 124.6 kHz collective pocket mode after 1 ms, where the
     model leaves 99.9 %: artificial damping.  At h = 0.11 us it leaves > 99 %."""
-    out = damping_table(variants=("consistent",), settings=(("rk4", "h = 1 us", 1e-6, None),
-                                                            ("rk4", "h = 0.11 us", 1.1e-7, None)),
+    out = damping_table(variants=("consistent",), settings=(("rk4", "h = 1 us", {"h": 1e-6}),
+                                                            ("rk4", "h = 0.11 us", {"h": 1.1e-7})),
                         duration=0.005, progress=False)
     coll = out[(out["mode"] == "pocket (collective)") & (out["point"] == "start")].set_index("setting")
     assert coll.loc["h = 1 us", "h_mean"] == pytest.approx(1e-6)
@@ -125,38 +130,16 @@ def test_damping_table_flags_a_coarse_fixed_step():
     assert (coll["model_left"] > 0.99).all()
 
 
-def _collective_growth(params: Params, periods: int = 5) -> tuple[float, float, float]:
-    """Eigenvalue growth rate of the collective pocket mode at t = 0, its mean over one load
-    period of frozen-time growth rates, and the growth rate measured in a time run started on
-    that mode (DOP853, max_step 1 us: |R|^n > 0.9999 over the run at 124.6 kHz)."""
-    L = linearise(params)
-    k = int(np.flatnonzero(L.table["label"] == "pocket (collective)")[0])
-    lam, v = L.eigenvalues[k], L.vectors[:, k]
-    v = v / (v[Z:2 * Z].mean() - v[3 * Z + 2])  # unit collective coordinate mean(w) - phi_c
-    period = 60.0 / params.speed
-    settings = SolverSettings(duration=periods * period, settle=0.0, sample_rate=20000.0, max_step=1e-6)
-    _, run, _ = integrate(params, settings, y0=L.y + 3e-10 * np.real(v))
-    _, ref, _ = integrate(params, settings, y0=L.y)
-    d = run - ref
-    c = d[:, Z:2 * Z].mean(axis=1) - d[:, 3 * Z + 2]
-    c_dot = d[:, NQ + Z:NQ + 2 * Z].mean(axis=1) - d[:, NQ + 3 * Z + 2]
-    log_amp = np.log(np.hypot(c, c_dot / lam.imag))
-    n = int(round(period * settings.sample_rate))  # mean log amplitude over the first/last period
-    measured = (log_amp[-n:].mean() - log_amp[:n].mean()) / ((periods - 1) * period)
-    frozen = [find_mode(modes(params, t=t), "pocket (collective)")["growth_rate"]
-              for t in np.arange(16) * period / 16]
-    return lam.real, float(np.mean(frozen)), float(measured)
-
-
 @pytest.mark.parametrize("slip_speed, grows", [("roller", False), ("cage", True)])
 def test_collective_pocket_mode_growth_rate_decision_g(slip_speed, grows):
     """(g) With the cage speed in Eqs 14/20 (as printed) the collective cage-pocket mode grows
     (frozen sigma +6.8 1/s at t = 0, +45 1/s at the load peak); with the roller's own speed it
     decays (-0.67 and -4.4 1/s).  A time run at a setting that resolves the mode grows or decays
     at the load-period mean of the frozen growth rates, within 20 %."""
-    at_start, mean, measured = _collective_growth(Params(slip_speed=slip_speed))
-    assert (at_start > 0) == grows and (mean > 0) == grows
-    assert measured == pytest.approx(mean, rel=0.2), (at_start, mean, measured)
+    g = collective_pocket_growth(Params(slip_speed=slip_speed))
+    assert g["h_mean"] <= 1e-6  # |R|^n > 0.9998 over the run: the integrator does not damp it
+    assert (g["at_start"] > 0) == grows and (g["at_peak"] > 0) == grows and (g["frozen_mean"] > 0) == grows
+    assert g["measured"] == pytest.approx(g["frozen_mean"], rel=0.2), g
 
 
 def test_campbell_dataset_and_figure():

@@ -30,7 +30,7 @@ from . import kernels as K
 from .equilibrium import equilibrium_state
 from .integrators import METHODS, TABLEAUX
 from .params import FIELDS, VARIANTS, ParameterError, Params
-from .simulate import SolverSettings
+from .simulate import SimulationError, SolverSettings
 
 #: Relative finite-difference step (on components with a relative tolerance).
 EPS = 1e-6
@@ -282,19 +282,24 @@ def amplification(method: str, h: float, lam: Any) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ numerical damping table
-#: Settings of ``damping_table``: (method, label, tightening factor or RK4 step, max_step).
-DEFAULT_SETTINGS: tuple[tuple[str, str, float, float | None], ...] = (
-    ("dop853", "rtol 1e-7 (1x, default)", 1.0, None),
-    ("dop853", "10x tighter", 10.0, None),
-    ("dop853", "100x tighter", 100.0, None),
-    ("dop853", "rtol 1e-7, max_step 1 us", 1.0, 1e-6),
-    ("dp54", "rtol 1e-7 (1x)", 1.0, None),
-    ("dp54", "10x tighter", 10.0, None),
-    ("dp54", "100x tighter", 100.0, None),
-    ("rk4", "h = 1 us", 1e-6, None),
-    ("rk4", "h = 0.5 us", 5e-7, None),
-    ("rk4", "h = 0.2 us", 2e-7, None),
-    ("rk4", "h = 0.11 us", 1.1e-7, None),
+ODE45_ATOL = {g: 1e-6 for g in ("spin_angle", "angle", "displacement", "spin_speed", "angular_speed",
+                               "velocity")}
+
+#: Settings of ``damping_table``: (method, label, SolverSettings overrides).  "10x tighter" divides
+#: rtol and every atol by 10 (``SolverSettings.tighter``).
+DEFAULT_SETTINGS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    ("dop853", "rtol 1e-7 (1x, default)", {}),
+    ("dop853", "10x tighter", {"rtol": 1e-8, "atol_scale": 0.1}),
+    ("dop853", "100x tighter", {"rtol": 1e-9, "atol_scale": 0.01}),
+    ("dop853", "1x, max_step 1 us", {"max_step": 1e-6}),
+    ("dp54", "rtol 1e-7 (1x)", {}),
+    ("dp54", "10x tighter", {"rtol": 1e-8, "atol_scale": 0.1}),
+    ("dp54", "100x tighter", {"rtol": 1e-9, "atol_scale": 0.01}),
+    ("dp54", "rtol 1e-3, atol 1e-6 (ode45 defaults)", {"rtol": 1e-3, "atol": ODE45_ATOL}),
+    ("rk4", "h = 1 us", {"h": 1e-6}),
+    ("rk4", "h = 0.5 us", {"h": 5e-7}),
+    ("rk4", "h = 0.2 us", {"h": 2e-7}),
+    ("rk4", "h = 0.11 us", {"h": 1.1e-7}),
 )
 
 #: Modes of the damping table: (operating point, label, pick).
@@ -324,12 +329,13 @@ def mean_step(params: Params, settings: SolverSettings) -> tuple[float, int]:
 
 
 def damping_table(variants: Sequence[str] = ("consistent", "paper"), duration: float = 0.02,
-                  settings: Iterable[tuple[str, str, float, float | None]] = DEFAULT_SETTINGS,
+                  settings: Iterable[tuple[str, str, dict[str, Any]]] = DEFAULT_SETTINGS,
                   window: float = 1e-3, progress: bool = True, **overrides: Any) -> pd.DataFrame:
     """For each variant and solver setting: the mean step of a ``duration`` run at the validation
     case (or ``overrides``), and at each key mode |R(h_mean lambda)| per step, the amplitude it
-    leaves after ``window`` (|R|^(window/h)) against the model's own exp(sigma window), and
-    whether the method damps it artificially (left < 0.5 where the model leaves > 0.9)."""
+    leaves after ``window`` (|R|^(window/h)) against the model's own exp(sigma window), whether
+    the method damps it artificially (left < 0.5 where the model leaves > 0.9) and whether it
+    amplifies it (|R| > 1 and left > 1.1 where the model leaves <= 1)."""
     from tqdm import tqdm
 
     settings = list(settings)
@@ -339,15 +345,12 @@ def damping_table(variants: Sequence[str] = ("consistent", "paper"), duration: f
     for variant in variants:
         params = _params(None, {"variant": variant, **overrides})
         km = key_modes(params)
-        for method, label, value, max_step in settings:
-            s = replace(base, method=method)
-            if method == "rk4":
-                s = replace(s, h=value)
-            else:
-                s = s.tighter(value)
-                if max_step is not None:
-                    s = replace(s, max_step=max_step)
-            h, n = mean_step(params, s)
+        for method, label, changes in settings:
+            s = replace(base, method=method, **changes)
+            try:
+                h, n = mean_step(params, s)
+            except SimulationError:  # a setting that cannot run this case: no step to judge
+                h, n = math.nan, 0
             R = amplification(method, h, km["eigenvalue"].to_numpy())
             for (_, m), r in zip(km.iterrows(), R, strict=True):
                 left = float(r) ** (window / h)
@@ -356,12 +359,65 @@ def damping_table(variants: Sequence[str] = ("consistent", "paper"), duration: f
                              "h_mean": h, "n_steps": n, "point": m["point"], "mode": m["label"],
                              "pick": m["pick"], "frequency": m["frequency"],
                              "growth_rate": m["growth_rate"], "R": float(r), "left": left,
-                             "model_left": model, "artificial": bool(left < 0.5 and model > 0.9)})
+                             "model_left": model, "artificial": bool(left < 0.5 and model > 0.9),
+                             "amplifies": bool(left > 1.1 and model <= 1.0)})
             bar.update()
     bar.close()
     out = pd.DataFrame(rows)
     out.attrs.update({"duration": duration, "window": window})
     return out
+
+
+#: A setting that resolves the collective pocket mode: DOP853 at rtol 1e-7 with steps of at most
+#: 1 us, |R(h lambda)| = 1 - 2e-9 at 124.6 kHz, so |R|^n > 0.9998 over 0.1 s (``damping_table``).
+RESOLVING = {"method": "dop853", "max_step": 1e-6}
+
+
+def collective_pocket_growth(params: Params | None = None, periods: int = 5, amplitude: float = 1e-9,
+                             solver: dict[str, Any] | None = None, **overrides: Any) -> dict[str, float]:
+    """Growth rate of the collective cage-pocket mode (all rollers in phase against the cage),
+    from the eigenvalues and from a time run (docs/model.md (g)).
+
+    Eigenvalues: the frozen-time growth rate at t = 0 (``at_start``), at the load peak
+    (``at_peak``), and the mean of 16 frozen-time rates over one shaft period (``frozen_mean``:
+    the rate a slowly changing mode grows at over whole periods).  Time run: starts on the
+    mode (the real part of its eigenvector at t = 0, scaled to ``amplitude`` rad of
+    mean(w) - phi_c), ``periods`` shaft periods with ``solver`` (default ``RESOLVING``), minus a
+    run from the unperturbed start; the mode's amplitude is |c + i c'/omega| with
+    c = mean(w_j) - phi_c, and ``measured`` = the change of its mean log over the first and the
+    last period divided by the time between them; ``left_1ms``, ``left_5ms``: the amplitude
+    left then (relative to the start).  Amplitudes of 3e-10 to 1e-8 rad give the same rates
+    (linear); at the default DOP853 step the mode falls to the integrator's noise within 5 ms."""
+    from .simulate import integrate
+
+    params = _params(params, overrides)
+    if not (isinstance(periods, int) and periods >= 2):
+        raise ParameterError(f"periods = {periods!r} is invalid: allowed is an integer >= 2")
+    Z = params.Z
+    nq = 3 * Z + 5
+    L = linearise(params)
+    k = int(np.flatnonzero(L.table["label"] == "pocket (collective)")[0])
+    lam, v = L.eigenvalues[k], L.vectors[:, k]
+    v = v / (v[Z:2 * Z].mean() - v[3 * Z + 2])
+    period = 60.0 / params.speed
+    settings = SolverSettings(**{"duration": periods * period, "settle": 0.0, "sample_rate": 20000.0,
+                                 **(RESOLVING if solver is None else solver)})
+    _, run, stats = integrate(params, settings, y0=L.y + amplitude * np.real(v))
+    _, ref, _ = integrate(params, settings, y0=L.y)
+    d = run - ref
+    c = d[:, Z:2 * Z].mean(axis=1) - d[:, 3 * Z + 2]
+    c_dot = d[:, nq + Z:nq + 2 * Z].mean(axis=1) - d[:, nq + 3 * Z + 2]
+    log_amp = np.log(np.hypot(c, c_dot / lam.imag))
+    n = int(round(period * settings.sample_rate))
+    measured = (log_amp[-n:].mean() - log_amp[:n].mean()) / ((periods - 1) * period)
+    left = {f"left_{ms}ms": float(np.exp(log_amp[int(round(ms * 1e-3 * settings.sample_rate))] - log_amp[0]))
+            for ms in (1, 5)}
+    frozen = [find_mode(modes(params, t=t), "pocket (collective)")["growth_rate"]
+              for t in np.arange(16) * period / 16]
+    peak = find_mode(modes(params, t=load_peak_time(params)), "pocket (collective)")["growth_rate"]
+    return {"frequency": lam.imag / (2 * math.pi), "at_start": lam.real, "at_peak": float(peak),
+            "frozen_mean": float(np.mean(frozen)), "measured": float(measured), **left,
+            "duration": settings.duration, "h_mean": settings.duration / stats["n_accepted"]}
 
 
 # ------------------------------------------------------------------ Campbell diagram

@@ -31,11 +31,13 @@ def campbell_figure(data: xr.Dataset | Mapping[str, xr.Dataset], title: str | No
     sets = {"": data} if isinstance(data, xr.Dataset) else dict(data)
     if not sets:
         raise ValueError("campbell_figure needs at least one Dataset")
-    fig = Figure(figsize=(8, 5.5), layout="constrained")
+    from matplotlib.lines import Line2D
+
+    fig = Figure(figsize=(9, 5.5), layout="constrained")
     ax = fig.add_subplot()
-    seen: set[str] = set()
+    used: dict[str, None] = {}
     fmin = np.inf
-    for k, (name, ds) in enumerate(sets.items()):
+    for k, ds in enumerate(sets.values()):
         speed = np.broadcast_to(ds["speed"].values[:, None], ds["frequency"].shape)
         f = ds["frequency"].values
         labels = ds["label"].values
@@ -43,11 +45,9 @@ def campbell_figure(data: xr.Dataset | Mapping[str, xr.Dataset], title: str | No
             sel = (labels == label) & (f > 0)
             if not sel.any():
                 continue
-            tag = f"{label} {name}".strip()
             ax.scatter(speed[sel], f[sel], s=14, marker=MARKERS[k % len(MARKERS)],
-                       color=LABEL_COLOURS.get(label, "0.5"), alpha=0.8,
-                       label=tag if tag not in seen else None)
-            seen.add(tag)
+                       color=LABEL_COLOURS.get(label, "0.5"), alpha=0.7)
+            used[label] = None
             fmin = min(fmin, float(f[sel].min()))
     ds0 = next(iter(sets.values()))
     for var, name, ls in LINES:
@@ -58,8 +58,15 @@ def campbell_figure(data: xr.Dataset | Mapping[str, xr.Dataset], title: str | No
     ax.set_xlabel(f"{ds0.speed.attrs.get('long_name', 'speed')} [{ds0.speed.attrs.get('units', '')}]")
     ax.set_ylabel(f"{ds0.frequency.attrs.get('long_name', 'frequency')} [Hz]")
     at = ds0.attrs.get("at", "")
-    ax.set_title(title or f"Campbell diagram: frozen-time modes ({'load peak' if at == 'peak' else at}), "
-                          f"{ds0.attrs.get('variant', '')} model")
+    ax.set_title(title or f"Campbell diagram, {ds0.attrs.get('variant', '')} model\n"
+                          f"frozen-time modes at the {'load peak' if at == 'peak' else 'equilibrium start'}",
+                 fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    handles = [Line2D([], [], ls="", marker="o", color=LABEL_COLOURS.get(lab, "0.5"), label=lab)
+               for lab in used]
+    handles += ax.get_legend_handles_labels()[0]
+    if len(sets) > 1 or next(iter(sets)):
+        handles += [Line2D([], [], ls="", marker=MARKERS[k % len(MARKERS)], color="0.4", label=str(name))
+                    for k, name in enumerate(sets)]
+    ax.legend(handles=handles, fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     return fig
