@@ -35,13 +35,32 @@ class Reference:
         et = np.stack([-np.sin(beta), np.cos(beta)])
         ui = np.array([s["xi"], s["yi"]])
         uo = np.array([s["xo"], s["yo"]]) * (P.outer_contact == "relative")
-        di = ui @ er - s["d"]  # compression at the inner contact
-        do = s["d"] - uo @ er
-        Pi = P.k_i * np.clip(di, 0, None) ** (10 / 9)
-        Po = P.k_o * np.clip(do, 0, None) ** (10 / 9)
+        gap = P.clearance / 4  # half the radial clearance P_d/2 at each of the two contacts
+        di = ui @ er - s["d"] - gap  # compression at the inner contact
+        do = s["d"] - uo @ er - gap
+        Pi_el = P.k_i * np.clip(di, 0, None) ** (10 / 9)
+        Po_el = P.k_o * np.clip(do, 0, None) ** (10 / 9)
+        # compression rates: the time derivative of di and do along the motion (beta' = w')
+        vi = np.array([s["dxi"], s["dyi"]])
+        vo = np.array([s["dxo"], s["dyo"]]) * (P.outer_contact == "relative")
+        rate_i = vi @ er + (ui @ et) * s["dw"] - s["dd"]
+        rate_o = s["dd"] - vo @ er - (uo @ et) * s["dw"]
+
+        def damped(k, delta, elastic, rate, zeta, mass):  # c = 2 zeta sqrt(k_t m), never pulling
+            k_t = 10 / 9 * k * np.clip(delta, 1e-300, None) ** (1 / 9)
+            total = elastic + 2 * zeta * np.sqrt(k_t * mass) * rate
+            return np.where(delta > 0, np.clip(total, 0, None), 0.0)
+
+        Pi = damped(P.k_i, di, Pi_el, rate_i, P.contact_damping, P.m)
+        Po = damped(P.k_o, do, Po_el, rate_o, P.contact_damping, P.m)
         rel = s["w"] - s["phi"] + (self.base if P.pocket_angle == "absolute" else 0.0)
-        Pfc = P.k_c * P.r_m * np.clip(rel, 0, None)
-        Prc = P.k_c * P.r_m * np.clip(-rel, 0, None)
+        m_cage = P.I_c / P.r_m**2
+        c_pocket = 2 * P.pocket_damping * np.sqrt(P.k_c * P.m * m_cage / (P.m + m_cage)) * P.r_m
+        rel_rate = s["dw"] - s["dphi"]
+        Pfc_el = P.k_c * P.r_m * np.clip(rel, 0, None)
+        Prc_el = P.k_c * P.r_m * np.clip(-rel, 0, None)
+        Pfc = np.where(rel > 0, np.clip(Pfc_el + c_pocket * rel_rate, 0, None), 0.0)
+        Prc = np.where(rel < 0, np.clip(Prc_el - c_pocket * rel_rate, 0, None), 0.0)
         # sliding: ring surface speed minus roller surface speed at each contact, along e_t
         rev = s["dw"] if P.slip_speed == "roller" else np.full(self.Z, s["dphi"])
         omega = 2 * np.pi * P.speed / 60
@@ -58,11 +77,16 @@ class Reference:
         # the paper's symbols: F_i along +e_t, F_o along -e_t
         Fi, Fo = Ti, -To
         return dict(s=s, beta=beta, er=er, et=et, di=di, do=do, Pi=Pi, Po=Po, Pfc=Pfc, Prc=Prc,
-                    Fi=Fi, Fo=Fo, rel=rel, omega=omega)
+                    Fi=Fi, Fo=Fo, rel=rel, omega=omega, Pi_el=Pi_el, Po_el=Po_el, Pfc_el=Pfc_el,
+                    Prc_el=Prc_el, rel_rate=rel_rate)
 
     def load(self, t):
+        """The force on the shaft (x, y): Eq 26's -F_a sin (or -F_a), plus an unbalance."""
         P = self.P
-        return P.load * np.sin(2 * np.pi * P.speed / 60 * t) if P.load_mode == "sine" else P.load
+        omega = 2 * np.pi * P.speed / 60
+        F = P.load * np.sin(omega * t) if P.load_mode == "sine" else P.load
+        f_u = P.unbalance * omega**2 if P.load_mode == "unbalance" else 0.0
+        return np.array([f_u * np.cos(omega * t), f_u * np.sin(omega * t) - F])
 
     def rhs(self, t, y):
         P, c = self.P, self.parts(t, y)
@@ -78,7 +102,7 @@ class Reference:
         f_inner = -(c["er"] * c["Pi"]).sum(axis=1) - (c["et"] * c["Fi"]).sum(axis=1)
         f_outer = (c["er"] * c["Po"]).sum(axis=1) + (c["et"] * c["Fo"]).sum(axis=1)
         ring_g = g if P.ring_gravity else 0.0
-        acc_i = f_inner / P.m_in - np.array([0.0, self.load(t) / P.m_in + ring_g])
+        acc_i = (f_inner + self.load(t)) / P.m_in - np.array([0.0, ring_g])
         acc_o = (f_outer - P.c * np.array([s["dxo"], s["dyo"]])
                  - P.k * np.array([s["xo"], s["yo"]])) / P.m_out - np.array([0.0, ring_g])
         acc_phi = P.r_m * (c["Pfc"] - c["Prc"]).sum() / P.I_c
@@ -121,12 +145,25 @@ class Reference:
         pw += (Fm * s["dd"]).sum()
         pw += (-m * g * cb * P.r_m * s["dw"] - m * g * sb * s["dd"]).sum()
         ring_g = g if P.ring_gravity else 0.0
-        pw += -(self.load(t) + P.m_in * ring_g) * s["dyi"] - P.m_out * ring_g * s["dyo"]
+        pw += self.load(t) @ vi - P.m_in * ring_g * s["dyi"] - P.m_out * ring_g * s["dyo"]
         pw += -P.c * (vo @ vo)
         # the model drops the contact forces' tangential part (d Gamma / d beta): count it
         ui = np.array([s["xi"], s["yi"]])
         uo = np.array([s["xo"], s["yo"]]) * (P.outer_contact == "relative")
         if P.beta != "paper":
-            pw += (c["Pi"] * (c["et"].T @ ui) * s["dw"]).sum()
-            pw += (-c["Po"] * (c["et"].T @ uo) * s["dw"]).sum()
-        return pw
+            pw += (c["Pi_el"] * (c["et"].T @ ui) * s["dw"]).sum()
+            pw += (-c["Po_el"] * (c["et"].T @ uo) * s["dw"]).sum()
+        return pw + self.damping_power(t, y)
+
+    def damping_power(self, t, y):
+        """Contact and pocket damping: the force beyond the elastic one, times the rate at which
+        the bodies it acts on close the contact (radially; the revolution angle gets no force)."""
+        P, c = self.P, self.parts(t, y)
+        s = c["s"]
+        vi = np.array([s["dxi"], s["dyi"]])
+        vo = np.array([s["dxo"], s["dyo"]]) * (P.outer_contact == "relative")
+        close_i = vi @ c["er"] - s["dd"]
+        close_o = s["dd"] - vo @ c["er"]
+        pw = -((c["Pi"] - c["Pi_el"]) * close_i).sum() - ((c["Po"] - c["Po_el"]) * close_o).sum()
+        extra_pocket = (c["Pfc"] - c["Pfc_el"]) - (c["Prc"] - c["Prc_el"])
+        return pw - (extra_pocket * P.r_m * c["rel_rate"]).sum()

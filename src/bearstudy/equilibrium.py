@@ -1,7 +1,7 @@
 """Initial states: the rolling equilibrium at t = 0 (default start) and the static solve.
 
-The model has no contact damping, so a run that starts away from equilibrium rings for ever at
-the contact frequencies (~100 kHz).  ``equilibrium_state`` sets the pure-rolling speeds (Eqs 31,
+The paper's model has no contact damping, so a run that starts away from equilibrium rings for
+ever at the contact frequencies (~100 kHz).  ``equilibrium_state`` sets the pure-rolling speeds (Eqs 31,
 33) and solves for the displacements that make every acceleration vanish at t = 0, with the
 centrifugal force, gravity and the load at t = 0 (docs/model.md (f)).
 """
@@ -28,10 +28,21 @@ def _radial_unknowns(Z: int) -> np.ndarray:
     return np.r_[np.arange(2 * Z, 3 * Z), 3 * Z + np.array([0, 1, 3, 4])]
 
 
-def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0) -> np.ndarray:
-    """Solve d_j, x_i, y_i, x_o, y_o so that their accelerations vanish at t (others fixed)."""
+def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0,
+                         z0: np.ndarray | None = None) -> np.ndarray:
+    """Solve d_j, x_i, y_i, x_o, y_o so that their accelerations vanish at t (others fixed).
+
+    With a clearance, ``_solve_with_clearance`` does it."""
+    if params.contact_damping > 0.0 or params.pocket_damping > 0.0:
+        # The damping forces of a steady rolling state are small (each compression rate is that of
+        # the load zone passing by), but at a start with d_j' = 0 the orbit alone would show a
+        # rate omega_c (u . e_t), micrometres times 130 rad/s: solve without damping instead; the
+        # small start transient it leaves decays with the damping (docs/model.md, damping).
+        params = params.replace(contact_damping=0.0, pocket_damping=0.0)
+    if params.clearance > 0.0 and z0 is None:
+        return _solve_with_clearance(params, y, t)
     Z = params.Z
-    nq = 3 * Z + 5
+    nq = K.layout(Z)["nq"]
     p = params.to_array()
     idx = _radial_unknowns(Z)
     masses = np.r_[np.full(Z, params.m), [params.m_in] * 2, [params.m_out] * 2]
@@ -53,12 +64,14 @@ def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0) -> np.nd
     delta = (q_max / params.k_i) ** 0.9 + (q_max / params.k_o) ** 0.9
     y_o = -(F_load + (params.m_out + Z * params.m) * g * params.ring_gravity) / max(params.k, 1.0)
     rel = 1.0 if params.outer_contact == "relative" else 0.0  # Eq. 24 as printed: Gamma_o = d_j
-    y_i = rel * y_o - np.sign(F_load) * delta
+    half_gap = 0.25 * params.clearance  # each contact's share of the clearance (Eqs 18, 24)
+    y_i = rel * y_o - np.sign(F_load) * (delta + 2 * half_gap)
     beta = 2 * np.pi * np.arange(Z) / Z + y[Z:2 * Z]
     # every roller seated on the outer race, pressed by its Stribeck share of the load
     share = q_max * np.clip(-np.sign(F_load) * np.sin(beta), 0, None) ** (10 / 9) + F_m
-    d0 = rel * y_o * np.sin(beta) + (np.maximum(share, 1e-12) / params.k_o) ** 0.9
-    z0 = np.r_[d0, 0.0, y_i, 0.0, y_o] / _LENGTH
+    d0 = rel * y_o * np.sin(beta) + (np.maximum(share, 1e-12) / params.k_o) ** 0.9 + half_gap
+    if z0 is None:
+        z0 = np.r_[d0, 0.0, y_i, 0.0, y_o] / _LENGTH
     force_scale = max(abs(F_load), params.m * g, F_m, 1e-3)
     sol = least_squares(residual, z0, method="trf", x_scale="jac", xtol=1e-15, ftol=1e-15,
                         gtol=1e-15, max_nfev=20000)
@@ -71,10 +84,73 @@ def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0) -> np.nd
     return work
 
 
+def _solve_with_clearance(params: Params, y: np.ndarray, t: float = 0.0) -> np.ndarray:
+    """The solve of ``_solve_displacements`` when the bearing has a clearance.
+
+    Out of the load zone a roller touches one race only, and the Hertz law has zero slope out of
+    contact, so a joint solve whose guess misses a contact can stall.  Instead each roller's d_j
+    is solved for given ring positions by bisection (its radial force falls monotonically as d_j
+    grows: the inner contact unloads and the outer loads; all rollers at once, one RHS call per
+    halving), and ``least_squares`` solves the four ring coordinates on top of it."""
+    Z = params.Z
+    L = K.layout(Z)
+    nq = L["nq"]
+    p = params.to_array()
+    work = y.copy()
+    dydt = np.empty_like(y)
+    rel = 1.0 if params.outer_contact == "relative" else 0.0
+    gap = 0.25 * params.clearance
+    beta = 2 * np.pi * np.arange(Z) / Z + y[Z:2 * Z]
+    cb, sb = np.cos(beta), np.sin(beta)
+    d_slice = L["d"]
+    ring = np.array([L["x_i"], L["y_i"], L["x_o"], L["y_o"]])
+    masses = np.array([params.m_in, params.m_in, params.m_out, params.m_out])
+
+    def seat_rollers(u: np.ndarray) -> None:
+        work[ring] = u * _LENGTH
+        touch_in = work[L["x_i"]] * cb + work[L["y_i"]] * sb - gap  # d where the inner touches
+        touch_out = rel * (work[L["x_o"]] * cb + work[L["y_o"]] * sb) + gap
+        lo = np.minimum(touch_in, touch_out) - 1e-3
+        hi = np.maximum(touch_in, touch_out) + 1e-3
+        for _ in range(64):
+            mid = 0.5 * (lo + hi)
+            work[d_slice] = mid
+            K.rhs(t, work, p, dydt)
+            up = dydt[nq + d_slice.start:nq + d_slice.stop] > 0  # net force outward: d larger
+            lo = np.where(up, mid, lo)
+            hi = np.where(up, hi, mid)
+        work[d_slice] = 0.5 * (lo + hi)
+
+    def residual(u: np.ndarray) -> np.ndarray:
+        seat_rollers(u)
+        K.rhs(t, work, p, dydt)
+        return dydt[nq + ring] * masses
+
+    g = params.gravity * params.g0
+    F_load = float(K.load_force(t, p)) + params.m_in * g * params.ring_gravity
+    y_o = -(F_load + (params.m_out + Z * params.m) * g * params.ring_gravity) / max(params.k, 1.0)
+    q_max = 4.08 * abs(F_load) / Z
+    delta = (q_max / params.k_i) ** 0.9 + (q_max / params.k_o) ** 0.9
+    u0 = np.array([0.0, rel * y_o - np.sign(F_load) * (delta + 2 * gap), 0.0, y_o]) / _LENGTH
+    force_scale = max(abs(F_load), params.m * g, 1e-3)
+    # dogbox: with one or two rollers loaded the sideways direction is nearly neutral, and trf
+    # and lm were seen to stop short there (light loads, C4); dogbox solved every case tried
+    sol = least_squares(residual, u0, method="dogbox", x_scale=1.0, xtol=1e-15, ftol=1e-15,
+                        gtol=1e-15, max_nfev=2000)
+    r = residual(sol.x)
+    K.rhs(t, work, p, dydt)
+    r_all = np.r_[r, dydt[nq + d_slice.start:nq + d_slice.stop] * params.m]
+    if not np.all(np.isfinite(r_all)) or np.max(np.abs(r_all)) > 1e-8 * force_scale:
+        raise EquilibriumError(
+            f"equilibrium solve did not converge: largest force residual {np.max(np.abs(r_all)):.3g} N "
+            f"({sol.message})")
+    return work
+
+
 def equilibrium_state(params: Params) -> np.ndarray:
     """State at t = 0: pure rolling speeds, pocket offsets and displacements in equilibrium."""
     Z = params.Z
-    nq = 3 * Z + 5
+    nq = K.layout(Z)["nq"]
     y = np.zeros(2 * nq)
     y[nq:nq + Z] = params.spin_pure  # Eq. 31
     y[nq + Z:nq + 2 * Z] = params.cage_pure  # Eq. 33, the rollers move with the cage
@@ -89,7 +165,7 @@ def equilibrium_state(params: Params) -> np.ndarray:
 def zero_state(params: Params) -> np.ndarray:
     """The naive start: zero displacements, pure rolling speeds (rings for ever, see (f))."""
     Z = params.Z
-    nq = 3 * Z + 5
+    nq = K.layout(Z)["nq"]
     y = np.zeros(2 * nq)
     y[nq:nq + Z] = params.spin_pure
     y[nq + Z:nq + 2 * Z] = params.cage_pure
@@ -103,5 +179,5 @@ def static_state(params: Params) -> np.ndarray:
     Rollers outside the load zone carry no force and sit anywhere in their gap; the solver
     leaves them where it finds a zero residual."""
     still = params.replace(speed=0.0, load_mode="constant")
-    y = np.zeros(2 * (3 * params.Z + 5))
+    y = np.zeros(2 * K.layout(params.Z)["nq"])
     return _solve_displacements(still, y)
