@@ -1,8 +1,8 @@
 """Initial states: the rolling equilibrium at t = 0 (default start) and the static solve.
 
 The paper's model has no contact damping, so a run that starts away from equilibrium rings for
-ever at the contact frequencies (~100 kHz).  ``equilibrium_state`` sets the pure-rolling speeds (Eqs 31,
-33) and solves for the displacements that make every acceleration vanish at t = 0, with the
+ever at the contact frequencies (~100 kHz).  ``equilibrium_state`` sets the pure-rolling speeds (Eq 31,
+Eq 33) and solves for the displacements that make every acceleration vanish at t = 0, with the
 centrifugal force, gravity and the load at t = 0 (docs/model.md (f)).
 """
 
@@ -54,7 +54,7 @@ def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0,
         K.rhs(t, work, p, dydt)
         return dydt[nq + idx] * masses  # forces [N]
 
-    F_m = params.m * params.r_m * params.cage_pure**2 * (params.speed > 0)  # Eq. 6
+    F_m = params.m * params.r_m * params.cage_pure**2 * (params.speed > 0)  # Eq 6
     g = params.gravity * params.g0
     F_load = float(K.load_force(t, p)) + params.m_in * g * params.ring_gravity  # down on the shaft
     # First guess (the Hertz law has zero slope out of contact, so the guess must touch):
@@ -63,8 +63,8 @@ def _solve_displacements(params: Params, y: np.ndarray, t: float = 0.0,
     q_max = 4.08 * abs(F_load) / Z + F_m
     delta = (q_max / params.k_i) ** 0.9 + (q_max / params.k_o) ** 0.9
     y_o = -(F_load + (params.m_out + Z * params.m) * g * params.ring_gravity) / max(params.k, 1.0)
-    rel = 1.0 if params.outer_contact == "relative" else 0.0  # Eq. 24 as printed: Gamma_o = d_j
-    half_gap = 0.25 * params.clearance  # each contact's share of the clearance (Eqs 18, 24)
+    rel = 1.0 if params.outer_contact == "relative" else 0.0  # Eq 24 as printed: Gamma_o = d_j
+    half_gap = 0.25 * params.clearance  # each contact's share of the clearance (Eq 18, Eq 24)
     y_i = rel * y_o - np.sign(F_load) * (delta + 2 * half_gap)
     beta = 2 * np.pi * np.arange(Z) / Z + y[Z:2 * Z]
     # every roller seated on the outer race, pressed by its Stribeck share of the load
@@ -152,10 +152,10 @@ def equilibrium_state(params: Params) -> np.ndarray:
     Z = params.Z
     nq = K.layout(Z)["nq"]
     y = np.zeros(2 * nq)
-    y[nq:nq + Z] = params.spin_pure  # Eq. 31
-    y[nq + Z:nq + 2 * Z] = params.cage_pure  # Eq. 33, the rollers move with the cage
+    y[nq:nq + Z] = params.spin_pure  # Eq 31
+    y[nq + Z:nq + 2 * Z] = params.cage_pure  # Eq 33, the rollers move with the cage
     y[nq + 3 * Z + 2] = params.cage_pure
-    # Eq. 2 at pure rolling (no traction): k_c r_m (w_j - phi_c) = -m g cos(beta_j)
+    # Eq 2 at pure rolling (no traction): k_c r_m (w_j - phi_c) = -m g cos(beta_j)
     g = params.gravity * params.g0
     base = 2 * math.pi * np.arange(Z) / Z
     y[Z:2 * Z] = -params.m * g * np.cos(base) / (params.k_c * params.r_m)

@@ -1,9 +1,32 @@
-"""All hot kernels of the bearing-pedestal model (Eqs 1-29 of the paper), jitted with Numba.
+"""All hot kernels of the bearing-pedestal model (Eq 1 to Eq 29 of the paper), jitted with Numba.
+
+Where each equation is (``grep "Eq 11"`` finds its code):
+
+| equation | what | function |
+|---|---|---|
+| Eq 1 | roller spin | ``rhs`` |
+| Eq 2 | roller revolution | ``rhs`` |
+| Eq 3 | roller radial motion | ``rhs`` |
+| Eq 4 | roller mass | ``params.Params.m`` |
+| Eq 5 | roller angle beta_j | ``_roller`` |
+| Eq 6 | centrifugal force | ``rhs`` |
+| Eq 7, Eq 10 | cage pocket friction | ``rhs`` |
+| Eq 8, Eq 9, Eq 11, Eq 12 | cage pocket forces | ``laws.pocket`` via ``_roller`` |
+| Eq 13, Eq 15, Eq 19, Eq 21 | raceway traction | ``laws.traction`` via ``_roller`` |
+| Eq 14, Eq 20 | sliding speeds | ``_roller`` |
+| Eq 16, Eq 17, Eq 22, Eq 23 | Hertz contact forces | ``laws.hertz``, ``laws.damped_hertz`` |
+| Eq 18, Eq 24 | contact deflections | ``_roller`` |
+| Eq 25 | inner ring | ``rhs`` |
+| Eq 26 | load | ``load_force`` |
+| Eq 27 | cage | ``rhs`` |
+| Eq 28 | outer ring and pedestal | ``rhs`` |
+| Eq 29 | the whole system | ``rhs`` |
+| Eq 30 to Eq 33 | slip rates, pure-rolling speeds | ``metrics``, ``params.Params`` |
 
 State layout, for Z rollers (nq = 3 Z + 5 coordinates, then their nq velocities)::
 
     q[0:Z]      eta_j    roller spin angle [rad] (Eq 1)
-    q[Z:2Z]     w_j      roller revolution angle from its own pocket [rad] (Eqs 2, 5, 8, 11)
+    q[Z:2Z]     w_j      roller revolution angle from its own pocket [rad] (Eq 2, Eq 5, Eq 8, Eq 11)
     q[2Z:3Z]    d_j      roller radial displacement [m] (Eq 3)
     q[3Z+0..1]  x_i, y_i inner ring [m] (Eq 25)
     q[3Z+2]     phi_c    cage angle [rad] (Eq 27)
@@ -41,12 +64,21 @@ DEFECT_OUTER, DEFECT_INNER, DEFECT_ROLLER = 1, 2, 3
 N_ROLLER_FORCES = 6  # P_i, P_o, F_i, F_o, P_fc, P_rc
 
 
+def coords_of(Z):
+    """Number of coordinates nq = 3 Z + 5 (the state has nq positions, then nq velocities)."""
+    return 3 * Z + 5
+
+
+#: ``coords_of`` for jitted code (the same function, compiled inline)
+n_coords = njit(cache=True, inline="always")(coords_of)
+
+
 def layout(Z: int) -> dict[str, slice | int]:
     """Index of each state group in y (positions; add nq for the velocity)."""
     return {
         "eta": slice(0, Z), "w": slice(Z, 2 * Z), "d": slice(2 * Z, 3 * Z),
         "x_i": 3 * Z, "y_i": 3 * Z + 1, "phi_c": 3 * Z + 2, "x_o": 3 * Z + 3, "y_o": 3 * Z + 4,
-        "nq": 3 * Z + 5,
+        "nq": coords_of(Z),
     }
 
 
@@ -113,25 +145,25 @@ def _roller(j, t, y, p, Z, nq):
         vx_o, vy_o = y[nq + 3 * Z + 3], y[nq + 3 * Z + 4]
         rate_i = vx_i * cb + vy_i * sb + (y_i * cb - x_i * sb) * w_dot - v_d
         rate_o = v_d - outer_rel * (vx_o * cb + vy_o * sb + (y_o * cb - x_o * sb) * w_dot)
-    P_i = L.damped_hertz(p[P_KI], gap_i, rate_i, zeta, p[P_M])  # Eqs 16-17
-    P_o = L.damped_hertz(p[P_KO], gap_o, rate_o, zeta, p[P_M])  # Eqs 22-23
-    # Eqs 8, 9, 11 and 12, the angle measured from the roller's own pocket (or, as printed, absolute)
+    P_i = L.damped_hertz(p[P_KI], gap_i, rate_i, zeta, p[P_M])  # Eq 16, Eq 17
+    P_o = L.damped_hertz(p[P_KO], gap_o, rate_o, zeta, p[P_M])  # Eq 22, Eq 23
+    # Eq 8, Eq 9, Eq 11, Eq 12: the angle measured from the roller's own pocket (or, as printed, absolute)
     rel = w - phi_c + p[P_POCKET_ABS] * base
     P_fc, P_rc = L.pocket(p[P_KC], p[P_RM], rel, w_dot - y[nq + 3 * Z + 2], p[P_ZETA_POCKET],
                           p[P_M_POCKET])
-    # Eqs 14 and 20, with the roller's own revolution speed or, as printed, the cage speed
+    # Eq 14 and Eq 20, with the roller's own revolution speed or, as printed, the cage speed
     rev = w_dot if p[P_SLIP_ROLLER] != 0.0 else y[nq + 3 * Z + 2]
     eta_dot = y[nq + j]
     dv_i = p[P_OMEGA] * p[P_RI] - eta_dot * p[P_RR] - rev * p[P_RI]  # Eq 14
     dv_o = rev * p[P_RO] - eta_dot * p[P_RR]  # Eq 20
-    F_i = L.traction(dv_i, P_i, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 13, 15
-    F_o = L.traction(dv_o, P_o, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eqs 19, 21
+    F_i = L.traction(dv_i, P_i, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eq 13, Eq 15
+    F_o = L.traction(dv_o, P_o, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eq 19, Eq 21
     return cb, sb, P_i, P_o, F_i, F_o, P_fc, P_rc
 
 
 @njit(cache=True, inline="always")
 def load_force(t, p):
-    """Eq. 26, F = F_a sin(2 pi n/60 t); or the constant F_a."""
+    """Eq 26, F = F_a sin(2 pi n/60 t); or the constant F_a."""
     if p[P_LOAD_SINE] != 0.0:
         return p[P_FA] * math.sin(p[P_OMEGA] * t)
     return p[P_FA]
@@ -139,9 +171,9 @@ def load_force(t, p):
 
 @njit(RHS_SIG, cache=True)
 def rhs(t, y, p, dydt):
-    """dy/dt of the bearing-pedestal system, Eq. 29, written into ``dydt`` (no allocation)."""
+    """dy/dt of the bearing-pedestal system, Eq 29, written into ``dydt`` (no allocation)."""
     Z = int(p[P_Z])
-    nq = 3 * Z + 5
+    nq = n_coords(Z)
     m = p[P_M]
     r_r = p[P_RR]
     r_m = p[P_RM]
@@ -156,20 +188,20 @@ def rhs(t, y, p, dydt):
     sum_yo = 0.0
     for j in range(Z):
         cb, sb, P_i, P_o, F_i, F_o, P_fc, P_rc = _roller(j, t, y, p, Z, nq)
-        F_fc = mu_c * P_fc  # Eq. 7
-        F_rc = mu_c * P_rc  # Eq. 10
+        F_fc = mu_c * P_fc  # Eq 7
+        F_rc = mu_c * P_rc  # Eq 10
         w_dot = y[nq + Z + j]
-        F_m = m * r_m * w_dot * w_dot  # Eq. 6
-        # Eq. 1: J eta'' = (F_i + F_o - F_fc - F_rc) r_r, J = m r_r^2 (paper) or m r_r^2 / 2
+        F_m = m * r_m * w_dot * w_dot  # Eq 6
+        # Eq 1: J eta'' = (F_i + F_o - F_fc - F_rc) r_r, J = m r_r^2 (paper) or m r_r^2 / 2
         dydt[nq + j] = (F_i + F_o - F_fc - F_rc) * r_r / p[P_JR]
-        # Eq. 2
+        # Eq 2
         dydt[nq + Z + j] = (F_i - F_o - m * g * cb - P_fc + P_rc) / (m * r_m)
-        # Eq. 3
+        # Eq 3
         dydt[nq + 2 * Z + j] = (P_i - P_o - m * g * sb - F_fc + F_rc + F_m) / m
-        sum_xi += -P_i * cb + F_i * sb  # Eq. 25
+        sum_xi += -P_i * cb + F_i * sb  # Eq 25
         sum_yi += -P_i * sb - F_i * cb
-        sum_c += (P_fc - P_rc) * r_m  # Eq. 27
-        sum_xo += P_o * cb - F_o * sb  # Eq. 28
+        sum_c += (P_fc - P_rc) * r_m  # Eq 27
+        sum_xo += P_o * cb - F_o * sb  # Eq 28
         sum_yo += P_o * sb + F_o * cb
     ring_g = p[P_RING_G] * g
     F = load_force(t, p)  # Eq 26
@@ -179,12 +211,12 @@ def rhs(t, y, p, dydt):
         sum_yi += f_u * math.sin(p[P_OMEGA] * t)
     dydt[nq + 3 * Z] = sum_xi / p[P_MIN]  # Eq 25
     dydt[nq + 3 * Z + 1] = (sum_yi - F) / p[P_MIN] - ring_g
-    dydt[nq + 3 * Z + 2] = sum_c / p[P_IC]  # Eq. 27
+    dydt[nq + 3 * Z + 2] = sum_c / p[P_IC]  # Eq 27
     x_o = y[3 * Z + 3]
     y_o = y[3 * Z + 4]
     v_xo = y[nq + 3 * Z + 3]
     v_yo = y[nq + 3 * Z + 4]
-    dydt[nq + 3 * Z + 3] = (sum_xo - p[P_C] * v_xo - p[P_K] * x_o) / p[P_MOUT]  # Eq. 28
+    dydt[nq + 3 * Z + 3] = (sum_xo - p[P_C] * v_xo - p[P_K] * x_o) / p[P_MOUT]  # Eq 28
     dydt[nq + 3 * Z + 4] = (sum_yo - p[P_C] * v_yo - p[P_K] * y_o) / p[P_MOUT] - ring_g
 
 
@@ -194,7 +226,7 @@ def observe(times, states, p, accel, forces):
     differencing) into ``accel`` and the per-roller forces (P_i, P_o, F_i, F_o, P_fc, P_rc)
     into ``forces[k, :, j]``."""
     Z = int(p[P_Z])
-    nq = 3 * Z + 5
+    nq = n_coords(Z)
     for k in range(times.shape[0]):
         rhs(times[k], states[k], p, accel[k])
         for j in range(Z):

@@ -2,9 +2,9 @@
 
 | law | function | source |
 |---|---|---|
-| Hertz line contact, Eqs 16-17 and 22-23 | ``hertz`` | the paper (exponent 10/9) |
-| raceway traction, Eqs 13, 15, 19 and 21 | ``traction`` | the paper; sign: docs/model.md (c) |
-| cage pocket, Eqs 8-9 and 11-12 | ``pocket`` | the paper |
+| Hertz line contact, Eq 16, Eq 17, Eq 22 and Eq 23 | ``hertz`` | the paper (exponent 10/9) |
+| raceway traction, Eq 13, Eq 15, Eq 19 and Eq 21 | ``traction`` | the paper; sign: docs/model.md (c) |
+| cage pocket, Eq 8, Eq 9, Eq 11 and Eq 12 | ``pocket`` | the paper |
 | raceway contact damping | ``damped_hertz`` | beyond the paper: docs/model.md, contact damping |
 | cage pocket damping | ``pocket`` (``zeta``) | beyond the paper: docs/model.md, contact damping |
 | local defect (spall) | ``defect_drop`` | beyond the paper: docs/model.md, defects |
@@ -19,18 +19,18 @@ import math
 
 from numba import njit
 
-EXP = 10.0 / 9.0  # Hertz line-contact load exponent, Eqs 16 and 22
+EXP = 10.0 / 9.0  # Hertz line-contact load exponent, Eq 16 and Eq 22
 
 
 @njit(cache=True, inline="always")
 def hertz(k, gap):
-    """Eqs 16-17 / 22-23: P = k Gamma^(10/9) H(Gamma)."""
+    """Eq 16, Eq 17 / Eq 22, Eq 23: P = k Gamma^(10/9) H(Gamma)."""
     return k * gap**EXP if gap > 0.0 else 0.0
 
 
 @njit(cache=True, inline="always")
 def damped_hertz(k, gap, rate, zeta, mass):
-    """Hertz contact (Eqs 16-17 / 22-23) with a viscous term that never pulls.
+    """Hertz contact (Eq 16, Eq 17 / Eq 22, Eq 23) with a viscous term that never pulls.
 
     P = max(0, k Gamma^(10/9) + c Gamma_dot) for Gamma > 0, else 0, with
     c = 2 zeta sqrt(k_t m) and k_t = dP/dGamma = (10/9) k Gamma^(1/9), the local tangent stiffness.
@@ -54,12 +54,12 @@ def damped_hertz(k, gap, rate, zeta, mass):
 def traction(dv, P, mu_max, v_sat, fsign):
     """Raceway traction force on the roller along the slip direction.
 
-    Eqs 13/19 with the coefficient of Eqs 15/21: mu = mu_max |dv|/v_sat below v_sat (the
+    Eq 13 / Eq 19 with the coefficient of Eq 15 / Eq 21: mu = mu_max |dv|/v_sat below v_sat (the
     paper's 0.04 |dv| with 0.002 and 0.05), mu_max above.  ``fsign`` = +1 drives the slip to zero
     (docs/model.md (c)); -1 is the sign as printed.
     """
     adv = abs(dv)
-    mu = mu_max * adv / v_sat if adv < v_sat else mu_max  # Eqs 15, 21
+    mu = mu_max * adv / v_sat if adv < v_sat else mu_max  # Eq 15, Eq 21
     if dv > 0.0:
         return fsign * mu * P
     elif dv < 0.0:
@@ -69,7 +69,7 @@ def traction(dv, P, mu_max, v_sat, fsign):
 
 @njit(cache=True, inline="always")
 def pocket(k_c, r_m, rel, rel_rate, zeta, mass):
-    """Front and rear cage pocket forces (P_fc, P_rc), Eqs 8-9 and 11-12, for a roller at angle
+    """Front and rear cage pocket forces (P_fc, P_rc), Eq 8, Eq 9, Eq 11 and Eq 12, for a roller at angle
     ``rel`` from its pocket centre (the paper's pocket has no clearance).
 
     With ``zeta`` > 0 a viscous term c r_m rel_rate, c = 2 zeta sqrt(k_c m), m the roller-cage

@@ -145,10 +145,10 @@ FIELDS: dict[str, Field] = {
     "m_in": Field("kg", "mass of shaft and inner ring", **_POS, default=7.25),
     "m_out": Field("kg", "mass of outer ring and pedestal", **_POS, default=6.97),
     "g0": Field("m s-2", "standard gravitational acceleration", **_POS, default=9.8),
-    # Eqs 15 and 21: mu = mu_max |dv| / v_sat below v_sat, mu_max above
-    "mu_max": Field("1", "raceway traction coefficient at full slip (Eqs 15, 21)", lo=0.0, hi=1.0,
+    # Eq 15 and Eq 21: mu = mu_max |dv| / v_sat below v_sat, mu_max above
+    "mu_max": Field("1", "raceway traction coefficient at full slip (Eq 15, Eq 21)", lo=0.0, hi=1.0,
                     lo_open=False, default=0.002),
-    "v_sat": Field("m s-1", "slip speed at which raceway traction saturates (Eqs 15, 21)", **_POS,
+    "v_sat": Field("m s-1", "slip speed at which raceway traction saturates (Eq 15, Eq 21)", **_POS,
                    default=0.05),
     "Z": Field("1", "number of rollers", lo=3, hi=100, lo_open=False, integer=True, default=13),
     # operating point
@@ -180,14 +180,14 @@ FIELDS: dict[str, Field] = {
                            integer=True, default=1),
     # variant switches, one per ambiguity in the paper (docs/model.md)
     "beta": Field("", "(a) roller angle of Eq 5", choices=("integrated", "paper"), default="integrated"),
-    "pocket_angle": Field("", "(b) angle in Eqs 8, 11", choices=("own_pocket", "absolute"),
+    "pocket_angle": Field("", "(b) angle in Eq 8, Eq 11", choices=("own_pocket", "absolute"),
                           default="own_pocket"),
-    "friction_sign": Field("", "(c) sign of Eqs 13, 19", choices=("toward_rolling", "paper"),
+    "friction_sign": Field("", "(c) sign of Eq 13, Eq 19", choices=("toward_rolling", "paper"),
                            default="toward_rolling"),
     "outer_contact": Field("", "(d) outer deflection of Eq 24", choices=("relative", "paper"),
                            default="relative"),
     "roller_inertia": Field("", "(e) roller inertia of Eq 1", choices=("solid", "paper"), default="solid"),
-    "slip_speed": Field("", "(g) revolution speed in Eqs 14, 20", choices=("roller", "cage"),
+    "slip_speed": Field("", "(g) revolution speed in Eq 14, Eq 20", choices=("roller", "cage"),
                         default="roller"),
 }
 
@@ -260,7 +260,7 @@ class _ParamsBase:
             )
         if self.clearance > 0.1 * self.r_r:
             raise ParameterError(
-                f"clearance = {self.clearance:g} m is invalid: the model's roller kinematics (Eqs 2, 3, "
+                f"clearance = {self.clearance:g} m is invalid: the model's roller kinematics (Eq 2, Eq 3, "
                 f"6) assume displacements small against the roller, so allowed is 0 <= clearance <= "
                 f"r_r/10 = {0.1 * self.r_r:g} m (ISO groups: {', '.join(CLEARANCE_GROUPS)})")
         if self.unbalance > 0 and self.load_mode != "unbalance":
@@ -323,7 +323,7 @@ class _ParamsBase:
     # ----------------------------------------------------------------- derived quantities
     @property
     def m(self) -> float:
-        """Roller mass, Eq. 4."""
+        """Roller mass, Eq 4."""
         return self.rho * math.pi * self.r_r**2 * self.l
 
     @property
@@ -333,12 +333,12 @@ class _ParamsBase:
 
     @property
     def spin_pure(self) -> float:
-        """Roller spin speed under pure rolling [rad/s], Eq. 31."""
+        """Roller spin speed under pure rolling [rad/s], Eq 31."""
         return math.pi * self.speed / 60.0 * self.r_i * self.r_o / (self.r_r * self.r_m)
 
     @property
     def cage_pure(self) -> float:
-        """Cage speed under pure rolling [rad/s], Eq. 33."""
+        """Cage speed under pure rolling [rad/s], Eq 33."""
         return math.pi * self.speed / 60.0 * (self.r_m - self.r_r) / self.r_m
 
     @property
@@ -362,7 +362,7 @@ class _ParamsBase:
         p[K.P_Z] = self.Z
         p[K.P_RR], p[K.P_RM], p[K.P_RI], p[K.P_RO] = self.r_r, self.r_m, self.r_i, self.r_o
         p[K.P_M] = self.m
-        inertia_factor = 0.5 if self.roller_inertia == "solid" else 1.0  # Eq. 1: m r_r^2 / 2 or m r_r^2
+        inertia_factor = 0.5 if self.roller_inertia == "solid" else 1.0  # Eq 1: m r_r^2 / 2 or m r_r^2
         p[K.P_JR] = inertia_factor * self.m * self.r_r**2
         p[K.P_MUC], p[K.P_KC] = self.mu_c, self.k_c
         p[K.P_KI], p[K.P_KO] = self.k_i, self.k_o
@@ -380,7 +380,7 @@ class _ParamsBase:
         p[K.P_OUTER_REL] = 1.0 if self.outer_contact == "relative" else 0.0
         p[K.P_SLIP_ROLLER] = 1.0 if self.slip_speed == "roller" else 0.0
         # beyond the paper (docs/model.md, engineering bearing): all zero by default
-        p[K.P_GAP] = 0.25 * self.clearance  # Eqs 18, 24: P_d/4 at each of the two contacts
+        p[K.P_GAP] = 0.25 * self.clearance  # Eq 18, Eq 24: P_d/4 at each of the two contacts
         p[K.P_ZETA] = self.contact_damping
         p[K.P_ZETA_POCKET] = self.pocket_damping
         cage_mass = self.I_c / self.r_m**2  # the cage as a mass on the pitch circle
