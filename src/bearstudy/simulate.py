@@ -47,6 +47,10 @@ def _fail(status: int, info: np.ndarray, Z: int, y: np.ndarray) -> SimulationErr
         comps)
 
 
+#: steps per defect crossing at least (the step limit of a run with a defect)
+DEFECT_STEPS = 20
+
+
 def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = None,
               progress: bool = False) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Integrate from t = 0 to ``settings.duration``.  Returns (sample times, sampled states,
@@ -69,11 +73,13 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     counters = np.zeros(3, dtype=np.int64)
     counters[2] = 1
     info = np.zeros(3)
+    # a local defect: the step is limited to a fraction of the time a contact takes to cross it,
+    # so that no step jumps over the impact (docs/model.md, defects)
+    max_step = min(settings.max_step, params.defect_passage_time() / DEFECT_STEPS)
     if method == I.RK4:
         h = settings.h
     else:
-        h = I.first_step(K.rhs, p, 0.0, y, f, tb.order, atol, rtol, settings.duration,
-                         settings.max_step)
+        h = I.first_step(K.rhs, p, 0.0, y, f, tb.order, atol, rtol, settings.duration, max_step)
         counters[2] += 1
     n_chunks = max(1, min(200, int(settings.duration / 1e-3)))
     edges = np.linspace(0.0, settings.duration, n_chunks + 1)
@@ -90,7 +96,7 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
         for t_end in edges[1:]:
             status, t, h, i_sample = I.solve(
                 K.rhs, p, method, t, float(t_end), y, f, h, tb.A, tb.B, tb.C, tb.E, tb.E3, tb.P,
-                tb.n_stages, tb.error_order, atol, rtol, settings.max_step, settings.max_steps,
+                tb.n_stages, tb.error_order, atol, rtol, max_step, settings.max_steps,
                 counters, info, times, i_sample, out)
             if status != I.STATUS_OK:
                 err = _fail(status, info, params.Z, y)
@@ -105,7 +111,7 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     if i_sample != times.size:  # cannot happen unless the sampling logic is broken
         raise SimulationError(f"only {i_sample} of {times.size} samples were written", t, h, [])
     stats = {"n_accepted": int(counters[0]), "n_rejected": int(counters[1]),
-             "n_rhs": int(counters[2]), "wall_time_integrate": wall}
+             "n_rhs": int(counters[2]), "wall_time_integrate": wall, "max_step_used": max_step}
     return times, out, stats
 
 
