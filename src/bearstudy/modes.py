@@ -335,7 +335,12 @@ def damping_table(variants: Sequence[str] = ("consistent", "paper"), duration: f
     case (or ``overrides``), and at each key mode |R(h_mean lambda)| per step, the amplitude it
     leaves after ``window`` (|R|^(window/h)) against the model's own exp(sigma window), whether
     the method damps it artificially (left < 0.5 where the model leaves > 0.9) and whether it
-    amplifies it (|R| > 1 and left > 1.1 where the model leaves <= 1)."""
+    amplifies it (|R| > 1 and left > 1.1 where the model leaves <= 1).
+
+    The step is the mean of a quiet run: what the method does to small-amplitude content (the
+    onset of an instability).  An adaptive method shrinks its step once a mode is excited far
+    above the tolerances (at the validation case, DOP853 at rtol 1e-7 keeps ~5.8 us up to a
+    collective pocket amplitude of 1e-7 rad and takes ~3 us at 1e-6 rad)."""
     from tqdm import tqdm
 
     settings = list(settings)
