@@ -96,17 +96,17 @@ def plot_figure(name: str, inputs: Sequence[str], output: str, log_path: str | N
 
 def make_table(name: str, input_path: str, csv: str, md: str, log_path: str | None = None) -> None:
     """Table 1, 2 or 3 -> CSV and Markdown."""
-    from . import paper, report
+    from . import comparisons, paper, report
 
     with logged(log_path, f"table {name}"):
         ds = open_result(input_path)
         if name == "table1":
-            df, title = report.table1(ds), "Table 1: parameters as used"
+            df, title = comparisons.table1(ds), "Table 1: parameters as used"
         elif name == "table2":
-            df = report.table_mass(ds, "m_out", "ax_o", paper.TABLE2, paper.TABLE2_DECREASE)
+            df = comparisons.table_mass(ds, "m_out", "ax_o", paper.TABLE2, paper.TABLE2_DECREASE)
             title = "Table 2: PTP and RMS of the outer raceway x acceleration [m s-2]"
         elif name == "table3":
-            df = report.table_mass(ds, "m_in", "ax_i", paper.TABLE3, paper.TABLE3_DECREASE)
+            df = comparisons.table_mass(ds, "m_in", "ax_i", paper.TABLE3, paper.TABLE3_DECREASE)
             title = "Table 3: PTP and RMS of the inner raceway x acceleration [m s-2]"
         else:
             raise ValueError(f"unknown table {name!r}: allowed are table1, table2, table3")
