@@ -80,3 +80,21 @@ def test_aggregate_puts_runs_on_the_grid(tmp_path):
     assert "param_gravity" not in ds.attrs and ds.attrs["param_speed"] == 3000
     with pytest.raises(ValueError, match="no result for case"):
         aggregate(study, dict(list(paths.items())[:1]))
+
+
+def test_no_equilibrium_start_is_a_recorded_failure_where_failures_are_tolerated(monkeypatch):
+    from bearstudy import equilibrium
+
+    def no_start(params):
+        raise equilibrium.EquilibriumError("equilibrium solve did not converge: residual 3 N")
+
+    monkeypatch.setattr(equilibrium, "equilibrium_state", no_start)
+    solver = {"duration": 0.012, "settle": 0.002}
+    tolerant = Case("causes", "x", {"cause": "x"}, {"variant": "consistent"}, solver, True)
+    ds = run_case(tolerant)
+    assert ds.attrs["status"] == "failed" and "no equilibrium start" in ds.attrs["failure"]
+    assert np.isnan(ds.ptp.values).all() and ds.sizes["time"] == 200
+    strict = Case("gravity", "consistent_gravity1", {"variant": "consistent", "gravity": 1.0},
+                  {"variant": "consistent", "gravity": 1.0}, solver, False)
+    with pytest.raises(equilibrium.EquilibriumError):
+        run_case(strict)

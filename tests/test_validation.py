@@ -12,7 +12,7 @@ from conftest import ROOT
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bearstudy import FIELDS, VARIANTS, ParameterError, Params, SolverSettings, simulate
+from bearstudy import FIELDS, ParameterError, Params, SolverSettings, simulate
 from bearstudy.plans import ConfigError, plan
 from bearstudy.settings import SOLVER_FIELDS
 
