@@ -1,6 +1,7 @@
 """Start-up cost: ``import bearstudy``, ``bearstudy --help`` and the workflow's planning
 (what ``workflow/rules/common.smk`` runs: import the planner and plan ``config.yaml``), each in a
-fresh interpreter, best of N, and which heavy libraries each one loads.
+fresh interpreter, best of N: the time inside the interpreter (from the first import on) and the
+wall time of the whole process (interpreter start included), and which heavy libraries each loads.
 
     python benchmarks/imports.py                   # this checkout
     python benchmarks/imports.py --baseline DIR    # also a checkout at DIR (its src/ first on the path)
@@ -15,6 +16,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,18 +44,21 @@ TARGETS = {
 }
 
 
-def probe(body: str, src: Path | None, repeat: int) -> tuple[float, list[str]]:
+def probe(body: str, src: Path | None, repeat: int) -> tuple[float, float, list[str]]:
+    """(best time inside the interpreter, best wall time of the whole process, modules loaded)."""
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = os.pathsep.join([str(src), env.get("PYTHONPATH", "")])
     code = _PROBE.format(body=body, heavy=HEAVY)
-    best, loaded = float("inf"), []
+    best, wall, loaded = float("inf"), float("inf"), []
     for _ in range(repeat):
+        start = time.perf_counter()
         out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                              check=True).stdout
+        wall = min(wall, time.perf_counter() - start)
         res = json.loads(out.strip().splitlines()[-1])
         best, loaded = min(best, res["s"]), res["loaded"]
-    return best, loaded
+    return best, wall, loaded
 
 
 def main() -> None:
@@ -68,15 +73,16 @@ def main() -> None:
     rows = []
     for target, body in TARGETS.items():
         body = body.format(config=config)
-        times = {}
+        times, walls = {}, {}
         for tree, src in trees.items():
-            times[tree], loaded = probe(body, src, args.repeat)
-            rows.append((target, tree, times[tree], ", ".join(loaded) or "-"))
+            times[tree], walls[tree], loaded = probe(body, src, args.repeat)
+            rows.append((target, tree, times[tree], walls[tree], ", ".join(loaded) or "-"))
         if "baseline" in times:
-            rows.append((target, "this/baseline", times["this"] / times["baseline"], ""))
-    print(f"{'target':<24}{'tree':<15}{'time [s]':>10}   heavy modules loaded")
-    for target, tree, t, loaded in rows:
-        print(f"{target:<24}{tree:<15}{t:>10.3f}   {loaded}")
+            rows.append((target, "this/baseline", times["this"] / times["baseline"],
+                         walls["this"] / walls["baseline"], ""))
+    print(f"{'target':<24}{'tree':<15}{'import [s]':>11}{'process [s]':>13}   heavy modules loaded")
+    for target, tree, t, w, loaded in rows:
+        print(f"{target:<24}{tree:<15}{t:>11.3f}{w:>13.3f}   {loaded}")
 
 
 if __name__ == "__main__":
