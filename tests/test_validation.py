@@ -30,7 +30,7 @@ NUMERIC = {name: f for name, f in FIELDS.items() if f.choices is None}
     ({"k_i": 0.0}, r"k_i = 0.0 is invalid"),
     ({"Z": 30}, r"Z = 30 is invalid: 30 rollers .* do not fit"),
     ({"Z": 12.5}, r"Z = 12.5 is invalid: allowed is an integer"),
-    ({"r_r": 3.0e-3}, r"no radial clearance"),
+    ({"r_r": 3.0e-3}, r"r_r = 0\.003 m is invalid: .*allowed is r_r = \(r_o - r_i\)/2"),
     ({"r_m": 0.03}, r"allowed is r_i < r_m < r_o"),
     ({"speed": "fast"}, r"speed = 'fast' is invalid: allowed is a finite number"),
     ({"friction_sign": "backwards"}, r"friction_sign = 'backwards' is invalid: allowed is one of"),
