@@ -192,7 +192,7 @@ def test_lint_is_clean():
     (lambda c: c["studies"]["mass_in"]["grid"].update(m_in=[5, 5]),
      r"non-unique elements|must be unique"),
     (lambda c: c.update(variants=["consistent", "printed"]),
-     r"'printed' is not one of \['consistent', 'paper'\]"),
+     r"variants\[1\] = 'printed' is invalid: allowed is one of 'consistent', 'paper'"),
 ])
 def test_bad_config_stops_before_any_job(tmp_path, edit, message):
     work = copy_workflow(tmp_path / "w")
