@@ -1,20 +1,56 @@
-# Snakemake profile for a SLURM cluster (snakemake >= 8 executor plugins).
+# Snakemake profile for a SLURM cluster (snakemake >= 9, snakemake-executor-plugin-slurm >= 2).
 # Install:   .venv/bin/pip install -e ".[workflow,slurm]"
-# Run:       .venv/bin/snakemake --profile profiles/slurm
-# Each simulate_case job is one single-threaded process of a few seconds to a minute; grouping
-# them keeps the scheduler's per-job overhead small.  Adjust partition/account to your site.
+# Run:       .venv/bin/snakemake --profile profiles/slurm        (README: "On a SLURM cluster")
+#
+# What each SLURM job asks for (checked by tests/test_slurm.py against the plugin's sbatch calls):
+#   * group job `sims`, up to 20 simulate_case jobs: --cpus-per-task=1 --mem 1000 -t 40
+#     The plugin runs the members of a group one after another (the group's inner Snakemake is
+#     started with --jobs 1), so the group uses one CPU at a time.  `cores: 1` makes Snakemake
+#     compute the group's resources for exactly that: with one core, every case is its own
+#     layer, layers run in series, so CPUs and memory are the largest member's (1 CPU, 1000 MB)
+#     and the runtime is the sum over the members (20 x 2 min).  Without `cores: 1` Snakemake
+#     sums CPUs and memory over the group as if its 20 cases ran at once (20 CPUs, 20 GB), and
+#     the job waits for ever on any node smaller than that.  (`--cores` is "local" in Snakemake's
+#     resource scopes: it bounds each group job, not how many jobs run at once; `jobs` does that.)
+#   * every other job (aggregate_study, plot_*, make_table, write_report): one job each,
+#     --cpus-per-task=1 --mem 1000 -t 10.
+#
+# What a site sets (here, or on the command line with --default-resources / --slurm-...):
+#   slurm_partition  where the jobs go; unset, the plugin takes the cluster's default partition.
+#   slurm_account    the account charged; unset, the plugin guesses it from `sacct` and goes on
+#                    without one if it cannot (set `slurm-no-account: true` where none exist).
+#   slurm-status-command  see below.
 executor: slurm
-jobs: 100
-latency-wait: 60
-retries: 1
-rerun-incomplete: true
+jobs: 100                # SLURM jobs queued or running at once
+cores: 1                 # CPUs one group job may use: its cases run in series on one CPU (see above)
+latency-wait: 60         # seconds to wait for outputs to appear on a shared file system
+retries: 0               # as locally: a failure stops the run, a rerun redoes what is missing
+keep-incomplete: true    # keep the cases a failed or cancelled group job finished (see below)
+rerun-incomplete: true   # a run killed half way redoes its unfinished jobs on the next run
 default-resources:
-  slurm_partition: "standard"
-  slurm_account: "your_account"
-  runtime: 30          # minutes
-  mem_mb: 2000
-  cpus_per_task: 1
+  # slurm_partition: "standard"
+  # slurm_account: "your_account"
+  runtime: 10            # minutes per job (the slowest full-config rule takes well under 1 min)
+  mem_mb: 1000           # one case holds under 400 MB (max_rss in results/benchmarks/)
+  cpus_per_task: 1       # every rule is single-threaded
+set-resources:
+  simulate_case:
+    runtime: 2           # minutes per case: the slowest full-config case takes 42 s
 groups:
   simulate_case: sims
 group-components:
-  sims: 20             # 20 operating points per SLURM job
+  sims: 20               # 20 operating points per SLURM job
+# Job status: `squeue` works on every cluster, with or without an accounting database
+# (slurmdbd), as long as SLURM keeps finished jobs listed for MinJobAge (default 300 s) seconds.
+# `sacct` (the plugin's default whenever the binary is installed) sees no job at all where no
+# accounting database runs: the workflow then waits for ever.  Sites with slurmdbd may set
+# `sacct`, which also reports why a job failed.
+slurm-status-command: squeue
+#
+# keep-incomplete: when a group job fails (a case faults, the job is cancelled or runs out of
+# time), Snakemake would delete the outputs of *every* case in the group, also of those that had
+# finished, and a rerun would redo all 20.  Every output of this workflow is written atomically
+# (beside, then moved into place: bearstudy.io), so an output that exists is complete, and
+# keeping them makes a rerun redo only the cases that are missing, as a local run does.
+# retries: a retry resubmits the whole group (Snakemake forces every member); add `--retries 1`
+# on clusters whose nodes fail or preempt often.
