@@ -260,3 +260,16 @@ def test_engineering_variant_is_named_and_the_others_unchanged():
     assert Params.from_dict({}, variant="paper").contact_damping == 0.0
     assert Params(clearance=1e-5).variant == "consistent"  # the switches name it
 
+
+
+def test_simulate_with_engineering_variant_uses_its_bearing():
+    """simulate(variant=...) sets every preset value, not only the switches (a bug found here:
+    the defaults of clearance, damping and load mode used to win over the preset)."""
+    from bearstudy import simulate
+
+    ds = simulate(variant="engineering", duration=0.004, settle=0.002, contact_damping=0.3)
+    assert ds.attrs["param_clearance"] == CLEARANCE_GROUPS["CN"]
+    assert ds.attrs["param_load_mode"] == "constant" and ds.attrs["param_contact_damping"] == 0.3
+    ds = simulate(params=Params.from_dict({}, variant="engineering"), variant="paper", duration=0.004,
+                  settle=0.002)
+    assert ds.attrs["param_clearance"] == 0.0 and ds.attrs["param_friction_sign"] == "paper"

@@ -129,9 +129,9 @@ def simulate(params: Params | None = None, settings: SolverSettings | None = Non
     s_over = {k: v for k, v in overrides.items() if k not in p_over}
     if p_over:
         base = params.to_dict()
-        if "variant" in p_over:  # a named variant replaces every switch not given explicitly
-            for key in VARIANTS["consistent"]:
-                base.pop(key)
+        if "variant" in p_over:  # a named variant sets every value any preset sets (the switches
+            for key in {k for preset in VARIANTS.values() for k in preset}:  # and the bearing's),
+                base.pop(key)  # unless given explicitly
         params = Params.from_dict({**base, **p_over})
     if s_over:
         known = set(SOLVER_FIELDS) | {"atol"}
