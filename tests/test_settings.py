@@ -36,15 +36,14 @@ def test_planning_and_help_load_neither_numba_nor_matplotlib():
 
 
 def test_a_new_field_appears_everywhere_by_itself(monkeypatch):
-    """One line in params.FIELDS (and its Params attribute): the CLI option, the config check and
-    the dataset attrs follow without any other change."""
+    """One line in params.FIELDS: the CLI option, the config check and the dataset attrs follow
+    without any other change."""
     from bearstudy.cli import build_parser
     from bearstudy.plans import ConfigError, plan
     from bearstudy.simulate import simulate
 
     monkeypatch.setitem(P.FIELDS, "dummy_gap", P.Field("m", "a dummy gap", lo=0.0, default=1e-6))
-    dummy = dataclasses.make_dataclass("Params", [("dummy_gap", float, 1e-6)], bases=(P.Params,),
-                                       frozen=True)
+    dummy = P._make_params()  # Params is generated from FIELDS at import: regenerate it
     monkeypatch.setattr(P, "Params", dummy)
     # the CLI
     sim = build_parser()._subparsers._group_actions[0].choices["simulate"]

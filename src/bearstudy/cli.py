@@ -9,7 +9,6 @@ tables (``params.FIELDS``, ``settings.SOLVER_FIELDS``): their unit, long name, d
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from collections.abc import Mapping, Sequence
 from importlib.metadata import version
@@ -24,17 +23,10 @@ DESCRIPTION = ("The cylindrical roller bearing-pedestal model of Li et al.: simu
 _FLAGS = {"variant", "set", "out", "no_progress"}
 
 
-def _default(name: str, spec: Field, table: str) -> Any:
-    """The field's default; parameters without one yet fall back to the Params dataclass."""
-    default = getattr(spec, "default", None)
-    if default is None and table == "params":
-        default = {f.name: f.default for f in dataclasses.fields(Params)}.get(name)
-    return default
-
-
-def _help(name: str, spec: Field, table: str) -> str:
+def _help(spec: Field) -> str:
+    """'long name [unit] (default X)'."""
     unit = f" [{spec.unit}]" if spec.unit and spec.unit != "1" else ""
-    default = _default(name, spec, table)
+    default = spec.default
     shown = f"{default:g}" if isinstance(default, float) else str(default).lower() if isinstance(
         default, bool) else str(default)
     return f"{spec.long_name}{unit} (default {shown})".replace("%", "%%")
@@ -48,10 +40,10 @@ def _metavar(spec: Field) -> str:
     return "{" + ",".join(str(c) for c in spec.choices) + "}"
 
 
-def _add_fields(group: argparse._ArgumentGroup, fields: Mapping[str, Field], table: str) -> None:
+def _add_fields(group: argparse._ArgumentGroup, fields: Mapping[str, Field]) -> None:
     for name, spec in fields.items():
         group.add_argument(f"--{name.replace('_', '-')}", dest=name, default=None,
-                           metavar=_metavar(spec), help=_help(name, spec, table))
+                           metavar=_metavar(spec), help=_help(spec))
 
 
 def _parse(name: str, spec: Field, text: str) -> Any:
@@ -88,11 +80,11 @@ def build_parser() -> argparse.ArgumentParser:
     model.add_argument("--variant", choices=tuple(VARIANTS), default="consistent",
                        help="model variant: presets every switch below not given explicitly "
                             "(default consistent)")
-    _add_fields(model, FIELDS, "params")
+    _add_fields(model, FIELDS)
     model.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                        help="a model parameter by its name, e.g. --set mu_c=0.001 (repeatable)")
     _add_fields(sim.add_argument_group("solver settings (bearstudy.settings.SOLVER_FIELDS)"),
-                SOLVER_FIELDS, "solver")
+                SOLVER_FIELDS)
     show = sub.add_parser("show", help="print a stored run or study: status, metrics, settings",
                           description="Print what a store holds: a run's status, metrics and "
                                       "settings, or a study's grid and metric table.")
