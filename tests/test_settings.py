@@ -1,7 +1,6 @@
 """One definition per thing: the field tables drive the settings, the CLI, the config check and
 the dataset attrs; planning stays light (no Numba, no matplotlib)."""
 
-import dataclasses
 import subprocess
 import sys
 
@@ -18,11 +17,10 @@ def test_method_list_is_the_integrators():
     assert METHODS == integrators.METHODS == SOLVER_FIELDS["method"].choices
 
 
-def test_solver_defaults_are_the_table():
-    assert {f.name: f.default for f in dataclasses.fields(SolverSettings) if f.name != "atol"} == {
-        name: spec.default for name, spec in SOLVER_FIELDS.items()}
+def test_every_solver_default_is_in_its_own_range():
     for name, spec in SOLVER_FIELDS.items():
         assert spec.check(name, spec.default) == spec.default, name
+    assert SolverSettings().n_samples == 16000  # the defaults together make a valid run
 
 
 def test_planning_and_help_load_neither_numba_nor_matplotlib():

@@ -1,7 +1,6 @@
 """Input validation from one definition (bearstudy.FIELDS) for the API, the CLI and the workflow
 config: every bad value names the field, the value and the allowed range."""
 
-import dataclasses
 import math
 import subprocess
 import sys
@@ -181,8 +180,6 @@ def test_schema_sets_no_default_of_the_package():
     assert cfg["solver"] == {} and "variants" not in cfg
     assert set(plan(cfg)) == {*STUDIES, "causes"}
     assert {c.coords["variant"] for c in plan(cfg)["gravity"].cases.values()} == set(DEFAULT_VARIANTS)
-    package = {f.name: f.default for f in dataclasses.fields(SolverSettings) if f.name != "atol"}
-    assert package == {name: spec.default for name, spec in SOLVER_FIELDS.items()}
 
     def walk(node, path):
         if isinstance(node, dict):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import ast
 import math
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import field, make_dataclass, replace
 from importlib import resources
 
 import numpy as np
@@ -48,7 +48,7 @@ ATOL_GROUPS: dict[str, tuple[float, bool, str]] = {
 }
 
 #: Every solver setting: unit, long name, allowed range and default (chosen by convergence:
-#: docs/model.md).  ``SolverSettings`` is built from this table.
+#: docs/model.md).  ``SolverSettings`` is generated from this table: a setting is one line here.
 SOLVER_FIELDS: dict[str, Field] = {
     "duration": Field("s", "simulated time", lo=0.0, hi=1e4, default=1.0),
     "settle": Field("s", "settling time discarded before sampling", lo=0.0, lo_open=False, default=0.2),
@@ -64,28 +64,9 @@ SOLVER_FIELDS: dict[str, Field] = {
 
 MAX_SAMPLES = 20_000_000  # memory guard on the sampled state (88 doubles each)
 
-_D = {name: spec.default for name, spec in SOLVER_FIELDS.items()}
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Integration and sampling settings (defaults chosen by convergence: docs/model.md).
-
-    Units, ranges and defaults: ``SOLVER_FIELDS`` (a setting is one line there and one here);
-    ``atol`` maps a state group of ``ATOL_GROUPS`` to its absolute tolerance (the groups not
-    given keep their default)."""
-
-    duration: float = _D["duration"]
-    settle: float = _D["settle"]
-    sample_rate: float = _D["sample_rate"]
-    method: str = _D["method"]
-    rtol: float = _D["rtol"]
-    atol_scale: float = _D["atol_scale"]
-    h: float = _D["h"]
-    max_step: float = _D["max_step"]
-    max_steps: int = _D["max_steps"]
-    initial: str = _D["initial"]
-    atol: dict[str, float] = field(default_factory=lambda: {k: v[0] for k, v in ATOL_GROUPS.items()})
+class _SettingsBase:
+    """What SolverSettings does beyond its fields: the checks across fields, the sample times
+    and the tolerance vectors."""
 
     def __post_init__(self) -> None:
         for name, spec in SOLVER_FIELDS.items():
@@ -129,8 +110,24 @@ class SolverSettings:
         rtol = np.array([self.rtol if ATOL_GROUPS[g][1] else 0.0 for g in groups])
         return atol, rtol
 
-    def tighter(self, factor: float) -> SolverSettings:
+    def tighter(self, factor: float) -> _SettingsBase:
         """The same settings with rtol and every atol divided by ``factor``."""
         return replace(self, rtol=self.rtol / factor, atol_scale=self.atol_scale / factor,
                        h=self.h / factor ** 0.25)
 
+
+def _make_settings() -> type:
+    fields = [(name, type(spec.default), field(default=spec.default))
+              for name, spec in SOLVER_FIELDS.items()]
+    fields.append(("atol", dict, field(default_factory=lambda: {k: v[0] for k, v in ATOL_GROUPS.items()})))
+    cls = make_dataclass("SolverSettings", fields, bases=(_SettingsBase,), frozen=True)
+    cls.__module__ = __name__
+    cls.__doc__ = ("Integration and sampling settings, one field per entry of ``SOLVER_FIELDS`` (unit, "
+                   "range and default there; defaults chosen by convergence: docs/model.md), and "
+                   "``atol``: state group of ``ATOL_GROUPS`` -> absolute tolerance (the groups not "
+                   "given keep their default).")
+    return cls
+
+
+#: The solver settings, generated from ``SOLVER_FIELDS``.
+SolverSettings = _make_settings()
