@@ -19,8 +19,6 @@ from .settings import SOLVER_FIELDS
 
 DESCRIPTION = ("The cylindrical roller bearing-pedestal model of Li et al.: simulate one operating "
                "point, or show a stored run or study.")
-#: CLI-only options of `simulate` (not fields of the model or the solver)
-_FLAGS = {"variant", "set", "out", "no_progress"}
 
 
 def _help(spec: Field) -> str:
@@ -46,10 +44,6 @@ def _add_fields(group: argparse._ArgumentGroup, fields: Mapping[str, Field]) -> 
                            metavar=_metavar(spec), help=_help(spec))
 
 
-def _parse(name: str, spec: Field, text: str) -> Any:
-    return spec.parse(name, text)
-
-
 def _parse_set(items: Sequence[str]) -> dict[str, Any]:
     from .params import did_you_mean
 
@@ -60,7 +54,7 @@ def _parse_set(items: Sequence[str]) -> dict[str, Any]:
         key, value = item.split("=", 1)
         if key not in FIELDS:
             raise ParameterError(f"unknown parameter {key!r}{did_you_mean(key, FIELDS)}")
-        out[key] = _parse(key, FIELDS[key], value)
+        out[key] = FIELDS[key].parse(key, value)
     return out
 
 
@@ -102,11 +96,11 @@ def _simulate(args: argparse.Namespace) -> int:
     from .settings import SolverSettings
     from .simulate import simulate
 
-    values: dict[str, Any] = {name: _parse(name, spec, getattr(args, name))
+    values: dict[str, Any] = {name: spec.parse(name, getattr(args, name))
                               for name, spec in FIELDS.items() if getattr(args, name) is not None}
     values.update(_parse_set(args.set))
     params = Params.from_dict(values, variant=args.variant)
-    solver = {name: _parse(name, spec, getattr(args, name))
+    solver = {name: spec.parse(name, getattr(args, name))
               for name, spec in SOLVER_FIELDS.items() if getattr(args, name) is not None}
     settings = SolverSettings(**solver)
     from .equilibrium import EquilibriumError  # Numba: only when a run starts
