@@ -106,7 +106,7 @@ def open_result(path: str | os.PathLike, load: bool = True) -> xr.Dataset:
     try:
         try:
             ds = xr.open_zarr(path, consolidated=True)
-        except Exception:  # a store written before stores were consolidated (bearstudy 0.1)
+        except Exception:  # a store from before stores were consolidated
             with warnings.catch_warnings():  # snakemake's timestamp file inside a directory() output
                 warnings.filterwarnings("ignore", message=".*snakemake_timestamp.*")
                 ds = xr.open_zarr(path, consolidated=False)
