@@ -100,7 +100,8 @@ def test_show_a_study_store_prints_its_grid_and_metrics(tmp_path, capsys):
     store = write_result(aggregate(study, paths), tmp_path / "gravity.zarr")
     assert main(["show", str(store)]) == 0
     text = capsys.readouterr().out
-    assert "study: gravity, 2 cases" in text and "gravity [g0]: 0.5, 2" in text
+    assert "study: gravity (Sect 4.1, Fig 6: grid over gravity), 2 cases" in text
+    assert "gravity [g0]: 0.5, 2" in text
     assert "variant (1), gravity (2)" in text
     rows = [line for line in text.splitlines() if line.rstrip().endswith(" ok")]
     assert len(rows) == 2 and "nan" not in text.lower()

@@ -153,8 +153,12 @@ def _study_text(ds) -> str:
     """A study store: its grid (dims and coords) and one row of metrics per grid point."""
     import json
 
+    from .studies import STUDIES
+
+    name = ds.attrs.get("study")
+    what = f" ({STUDIES[name].description})" if name in STUDIES else ""
     lines = [ds.attrs.get("title", "bearstudy study"),
-             f"study: {ds.attrs.get('study')}, {ds.attrs.get('n_cases')} cases, bearstudy "
+             f"study: {name}{what}, {ds.attrs.get('n_cases')} cases, bearstudy "
              f"{ds.attrs.get('bearstudy_version', '?')}"]
     grid = [d for d in ds["ptp"].dims if d != "signal"]
     lines.append("dims: " + ", ".join(f"{d} ({ds.sizes[d]})" for d in ds.dims))
