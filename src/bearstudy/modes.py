@@ -91,7 +91,7 @@ def operating_state(params: Params, t: float = 0.0) -> np.ndarray:
 def fd_steps(params: Params, y: np.ndarray, eps: float = EPS) -> np.ndarray:
     """Per-component step: h_i = max(eps |y_i|, atol_i) on components with a relative tolerance
     (displacements, speeds, velocities), h_i = atol_i on the angles (phases: their size means
-    nothing), atol_i from the solver's tolerance groups (simulate.ATOL_GROUPS): 1e-13 m,
+    nothing), atol_i from the solver's tolerance groups (settings.ATOL_GROUPS): 1e-13 m,
     1e-10 rad (revolution, cage), 1e-6 rad (spin, which no force depends on), 1e-4 rad/s,
     1e-7 m/s."""
     if not (isinstance(eps, (int, float)) and 0 < eps < 1e-2):
@@ -176,7 +176,7 @@ def linearise(params: Params | None = None, t: float = 0.0, y: np.ndarray | None
         y = operating_state(params, t)
     y = np.asarray(y, dtype=float)
     Z = params.Z
-    nq = 3 * Z + 5
+    nq = K.coords_of(Z)
     if y.shape != (2 * nq,):
         raise ParameterError(f"y has shape {y.shape}: allowed is ({2 * nq},) for Z = {Z}")
     p = params.to_array()
@@ -399,7 +399,7 @@ def collective_pocket_growth(params: Params | None = None, periods: int = 5, amp
     if not (isinstance(periods, int) and periods >= 2):
         raise ParameterError(f"periods = {periods!r} is invalid: allowed is an integer >= 2")
     Z = params.Z
-    nq = 3 * Z + 5
+    nq = K.coords_of(Z)
     L = linearise(params)
     k = int(np.flatnonzero(L.table["label"] == "pocket (collective)")[0])
     lam, v = L.eigenvalues[k], L.vectors[:, k]
