@@ -30,6 +30,9 @@ case "$job" in
     ;;
   bench)
     .venv/bin/python benchmarks/speed.py "$@"
+    .venv/bin/python benchmarks/engineering.py
+    .venv/bin/python benchmarks/damping.py
+    .venv/bin/python benchmarks/imports.py
     .venv/bin/python benchmarks/convergence.py
     .venv/bin/python benchmarks/pipeline.py
     ;;
