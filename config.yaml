@@ -118,3 +118,35 @@ measured: null
 
 # Time window of the time-series figures (Figs 4, 11, 12) [s].
 fig_window: 0.1
+
+# Issue 13: the validation case under each printed reading alone, every pair of them, and the
+# paper variant with each reverted (bearstudy.ablation; pocket_angle='absolute' cannot run,
+# docs/model.md (b)).  2.5 s per case, PTP/RMS/kurtosis in 0.1 s windows.  DOP853 at rtol 1e-7
+# with steps of at most 2 us: unlike the default step (~5.9 us) it resolves the 124.6 kHz
+# collective pocket mode and the 96-153 kHz contact modes (numerical damping 1.2/s at the pocket
+# mode, |R|^(1 ms) >= 0.99 at the contact modes: tests/test_ablation.py), at the least cost per
+# simulated second of the resolving settings (docs/reproduction.md).
+ablation:
+  description: the validation case under the paper's printed readings, alone, in pairs, reverted
+  base: {speed: 3000, load: 20, gravity: 1}
+  solver: {duration: 2.5, settle: 0.0, sample_rate: 20000, method: dop853, rtol: 1.0e-7,
+           max_step: 2.0e-6, max_steps: 20000000}
+  window: 0.1
+  # rerun the cases near the paper's PTP (or the closest ones) at 10x and 100x tighter tolerance
+  # and with RK4 at a fixed 0.2 us step; and the ode45-like setting (DP5(4), rtol 1e-3, atol
+  # 1e-6 on every group) with its own tighter tolerances
+  resolution:
+    tighter: [10, 100]
+    second: {method: rk4, h: 2.0e-7}
+    margin: 0.5
+    min_duration: 0.5
+    closest: 2
+    ode45:
+      cases: [consistent, paper]
+      method: dp54
+      rtol: 1.0e-3
+      atol: {spin_angle: 1.0e-6, angle: 1.0e-6, displacement: 1.0e-6, spin_speed: 1.0e-6,
+             angular_speed: 1.0e-6, velocity: 1.0e-6}
+      duration: 0.3
+      max_step: 1.0e-4
+      max_steps: 6000000

@@ -36,3 +36,21 @@ causes:
     solver: {max_steps: 100}
 measured: null
 fig_window: 0.01
+ablation:
+  base: {speed: 3000, load: 20, gravity: 1}
+  solver: {duration: 0.03, settle: 0.0, max_step: 2.0e-6}
+  kinds: [baseline, single]
+  window: 0.01
+  resolution:
+    tighter: [10]
+    second: {method: rk4, h: 2.0e-7}
+    margin: 0.01
+    min_duration: 0.02
+    closest: 1
+    ode45:
+      cases: [consistent]
+      method: dp54
+      rtol: 1.0e-3
+      atol: {spin_angle: 1.0e-6, angle: 1.0e-6, displacement: 1.0e-6, spin_speed: 1.0e-6,
+             angular_speed: 1.0e-6, velocity: 1.0e-6}
+      duration: 0.02

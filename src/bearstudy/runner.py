@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 
 import numpy as np
 import xarray as xr
@@ -15,7 +16,7 @@ from .settings import SolverSettings
 from .simulate import SimulationError, simulate
 
 
-def run_case(case: Case, progress: bool = False) -> xr.Dataset:
+def run_case(case: Case, progress: bool = False, report: Callable[[float], None] | None = None) -> xr.Dataset:
     """Simulate one case.  A solver fault raises SimulationError, and a start state that cannot
     be found EquilibriumError, unless the case tolerates failures (the paper-as-printed variant,
     the causes): then the result is a dataset that says when and how the run failed, its metrics
@@ -23,7 +24,7 @@ def run_case(case: Case, progress: bool = False) -> xr.Dataset:
     params = Params.from_dict(case.params)
     settings = SolverSettings(**case.solver)
     try:
-        ds = simulate(params, settings, progress=progress)
+        ds = simulate(params, settings, progress=progress, report=report)
         ds.attrs.update(status="ok", failure="", failure_time=np.nan, failure_step=np.nan)
     except SimulationError as err:
         if not case.tolerate_divergence:

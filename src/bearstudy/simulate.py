@@ -8,6 +8,7 @@ Numba, the integrators and xarray are imported when a run starts, not with this 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
@@ -52,9 +53,11 @@ DEFECT_STEPS = 20
 
 
 def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = None,
-              progress: bool = False) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+              progress: bool = False, report: Callable[[float], None] | None = None,
+              ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Integrate from t = 0 to ``settings.duration``.  Returns (sample times, sampled states,
-    counters).  Raises SimulationError on a solver fault: never a truncated result."""
+    counters).  Raises SimulationError on a solver fault: never a truncated result.  ``report``,
+    if given, is called with the simulated time after each chunk (progress in a log file)."""
     from . import integrators as I
     from . import kernels as K
     from .equilibrium import equilibrium_state, zero_state
@@ -104,6 +107,8 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
                 raise err
             if bar is not None:
                 bar.update(float(t_end) - bar.n)
+            if report is not None:
+                report(float(t_end))
     finally:
         if bar is not None:
             bar.close()
@@ -116,7 +121,8 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
 
 
 def simulate(params: Params | None = None, settings: SolverSettings | None = None, *,
-             progress: bool = False, **overrides: Any) -> xr.Dataset:
+             progress: bool = False, report: Callable[[float], None] | None = None,
+             **overrides: Any) -> xr.Dataset:
     """Simulate one operating point and return a self-describing Dataset.
 
     ``overrides`` are parameter or solver-setting names, e.g.
@@ -141,7 +147,7 @@ def simulate(params: Params | None = None, settings: SolverSettings | None = Non
         settings = replace(settings, **s_over)
     from .dataset import build_dataset
 
-    times, states, stats = integrate(params, settings, progress=progress)
+    times, states, stats = integrate(params, settings, progress=progress, report=report)
     ds = build_dataset(params, settings, times, states, stats)
     ds.attrs["wall_time"] = time.perf_counter() - start
     return ds

@@ -54,6 +54,7 @@ def all_outputs():
         [f"{RESULTS}/figures/{fig}.png" for fig in FIGURES]
         + [f"{RESULTS}/tables/{t}.{ext}" for t in TABLES for ext in ("csv", "md")]
         + [f"{RESULTS}/report.md"]
+        + ABLATION_OUTPUTS  # workflow/rules/ablation.smk
     )
 
 

@@ -1,4 +1,4 @@
-REPORT_STUDIES = list(PLAN)  # every study, the causes last (bearstudy.studies.study_names)
+REPORT_STUDIES = list(PLAN) + ABLATION_STUDIES  # every study, the causes, then ablation.smk's
 
 
 rule write_report:

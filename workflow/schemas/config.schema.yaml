@@ -62,6 +62,33 @@ properties:
         description: {type: string, default: "", description: "what the change tests"}
         set: {type: object, default: {}, description: "parameter changes (bearstudy.FIELDS, or variant)"}
         solver: {type: object, default: {}, description: "solver changes (bearstudy.SolverSettings)"}
+  ablation:
+    description: >
+      Issue 13: the validation case under each printed reading of the paper alone, in pairs and
+      reverted (bearstudy.ablation; the switches of bearstudy.params.SWITCHES), PTP/RMS/kurtosis
+      in time windows, and the resolution check of the cases near the paper's PTP. Every value
+      is checked by bearstudy.ablation.plan_ablation before any job runs. Absent: no ablation.
+    type: object
+    additionalProperties: false
+    properties:
+      description: {type: string, description: "why this ablation"}
+      base: {type: object, description: "the operating point (bearstudy.FIELDS; no switch: the ablation sets them)"}
+      solver: {type: object, description: "solver settings of every ablation run (bearstudy.SolverSettings)"}
+      kinds: {type: array, items: {type: string}, minItems: 1, uniqueItems: true,
+              description: "which cases: baseline, single, pair, reverted (bearstudy.ablation.KINDS)"}
+      window: {type: number, exclusiveMinimum: 0, description: "length of the metric windows [s]"}
+      resolution:
+        type: object
+        additionalProperties: false
+        description: the resolution check (bearstudy.ablation.plan_resolution)
+        properties:
+          tighter: {type: array, items: {type: number}, description: "tolerance factors (SolverSettings.tighter)"}
+          second: {type: object, description: "solver changes of the second method"}
+          margin: {type: number, description: "run length past the onset [s]"}
+          min_duration: {type: number, description: "shortest resolution run [s]"}
+          closest: {type: integer, minimum: 1, description: "cases checked when none is within x2 of the paper"}
+          max_steps: {type: integer, description: "step budget of the resolution runs"}
+          ode45: {type: object, description: "the ode45-like setting and its cases (cases: ablation case names)"}
   measured:
     description: >
       Optional measured signal to overlay on Fig 4: a CSV with columns time [s], ax, ay [m s-2].

@@ -1,0 +1,585 @@
+"""Ablation of the paper's printed readings, and the resolution check of what they produce (issue 13).
+
+Every ambiguity of the paper has a switch (``params.SWITCHES``, docs/model.md).  The ablation runs
+the validation case (3000 r/min, 20 N, 1 g) with each printed reading *alone* on the consistent
+model, with every *pair* of printed readings, and as the paper variant with each reading
+*reverted* to the consistent one; the consistent and paper variants are its baselines.  The
+absolute pocket angle (docs/model.md (b)) has no equilibrium and cannot run: it is left out,
+with the reason (``EXCLUDED``).
+
+A run is long (2.5 s in config.yaml) and its pedestal signals are cut into windows (0.1 s):
+PTP, RMS and kurtosis per window show a regime that starts late, grows or settles
+(``windowed``).  Beside them, per window: the roller and cage slips (Eqs 30, 32), the share of
+roller samples that spin backwards, the power of the fixed-sign pocket friction on the spins
+(Eqs 1, 7, 10), and the PTP of the collective pocket coordinate (all rollers against the cage).
+
+The resolution check reruns the cases that come near the paper's magnitudes at tighter
+tolerances and with a second method (``plan_resolution``), and says whether the onset time and
+the level after onset agree (``resolution_verdicts``).  The rules and their thresholds are
+fixed here (``REACH_FACTOR``, ``AGREE``, ``ONSET_RISE``), stated in the report and tested on
+synthetic data (tests/test_ablation.py); none is tuned to a paper number.
+
+Light on purpose: planning imports neither Numba nor the integrators.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import asdict
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from . import metrics as M
+from . import paper
+from .params import SWITCHES, VARIANTS
+from .plans import Case, ConfigError, Study, _check_mapping, _check_params, _check_solver
+from .settings import SolverSettings
+
+ABLATION, RESOLUTION = "ablation", "resolution"
+
+#: Printed readings that cannot run, with the reason: left out of every case.
+EXCLUDED = {"pocket_angle": "docs/model.md (b): with absolute angles Eqs 8 and 11 give up to 1.1e7 N "
+                            "and no equilibrium; the step collapses to ~4e-10 s within 0.2 ms"}
+#: The printed readings the ablation switches, in the order of params.SWITCHES.
+RUNNABLE = tuple(s for s in SWITCHES if s not in EXCLUDED)
+#: Short names in case names: only_sign, pair_sign_slip, paper_but_sign.
+SHORT = {"beta": "beta", "pocket_angle": "pocket", "friction_sign": "sign", "outer_contact": "outer",
+         "roller_inertia": "inertia", "slip_speed": "slip"}
+KINDS = ("baseline", "single", "pair", "reverted")
+
+#: A windowed PTP "reaches" the paper's when x and y are both within this factor of the paper's
+#: simulated Sect 3 values (the factor of comparisons.GAP_FACTOR).
+REACH_FACTOR = 2.0
+#: Two runs agree when their onset times and their levels after onset differ by at most this
+#: fraction (onset: or by at most one window, the resolution of an onset time).
+AGREE = 0.2
+#: Onset: the first window whose PTP (x or y) exceeds this factor times the consistent baseline's
+#: median windowed PTP of the same signal.
+ONSET_RISE = 10.0
+#: The signals of the windowed metrics (the paper's pedestal sensors).
+SIGNALS = ("ax_o", "ay_o")
+#: Verdicts of the resolution check.
+CONVERGED, SOLVER_DEPENDENT, NO_RESULT = "converged", "solver-dependent", "no result"
+
+
+# ------------------------------------------------------------------ the cases
+def ablation_cases(kinds: Sequence[str] = KINDS) -> dict[str, dict[str, Any]]:
+    """name -> {kind, readings (the printed readings on), switches (the switch values)}."""
+    cons, pap = VARIANTS["consistent"], VARIANTS["paper"]
+    out: dict[str, dict[str, Any]] = {}
+
+    def add(name, kind, on):
+        switches = {s: (pap[s] if s in on else cons[s]) for s in SWITCHES}
+        out[name] = {"kind": kind, "readings": tuple(s for s in RUNNABLE if s in on), "switches": switches}
+
+    if "baseline" in kinds:
+        add("consistent", "baseline", ())
+        add("paper", "baseline", RUNNABLE)
+    if "single" in kinds:
+        for s in RUNNABLE:
+            add(f"only_{SHORT[s]}", "single", (s,))
+    if "pair" in kinds:
+        for a, b in itertools.combinations(RUNNABLE, 2):
+            add(f"pair_{SHORT[a]}_{SHORT[b]}", "pair", (a, b))
+    if "reverted" in kinds:
+        for s in RUNNABLE:
+            add(f"paper_but_{SHORT[s]}", "reverted", tuple(r for r in RUNNABLE if r != s))
+    return out
+
+
+def describe(kind: str, readings: Sequence[str]) -> str:
+    if kind == "baseline":
+        return "every printed reading (the paper variant)" if readings else "the consistent model"
+    if kind == "reverted":
+        off = [s for s in RUNNABLE if s not in readings]
+        return f"the paper variant with {', '.join(off)} reverted to the consistent reading"
+    return "printed " + " + ".join(readings) + " on the consistent model"
+
+
+_ABLATION_KEYS = ("description", "base", "solver", "kinds", "window", "resolution")
+_RESOLUTION_KEYS = ("tighter", "second", "margin", "min_duration", "closest", "ode45", "max_steps")
+
+
+def plan_ablation(config: Mapping[str, Any]) -> Study | None:
+    """The ablation study of a workflow config (None without an ``ablation`` block); every key
+    checked with its path in the message."""
+    cfg = config.get("ablation")
+    if cfg is None:
+        return None
+    cfg = _check_mapping("ablation", cfg)
+    for key in cfg:
+        if key not in _ABLATION_KEYS:
+            raise ConfigError(f"ablation.{key} is unknown: allowed are {', '.join(_ABLATION_KEYS)}")
+    kinds = cfg.get("kinds", list(KINDS))
+    if not isinstance(kinds, list) or not kinds or any(k not in KINDS for k in kinds):
+        raise ConfigError(f"ablation.kinds = {kinds!r} is invalid: allowed is a non-empty list of "
+                          + ", ".join(repr(k) for k in KINDS))
+    common = _check_mapping("params", config.get("params"))
+    base = {**common, **_check_mapping("ablation.base", cfg.get("base"))}
+    for key in base:
+        if key in SWITCHES or key == "variant":
+            raise ConfigError(f"ablation.base.{key} is invalid here: the ablation sets every switch itself")
+    solver = {**_check_mapping("solver", config.get("solver")),
+              **_check_mapping("ablation.solver", cfg.get("solver"))}
+    settings = _check_solver("ablation.solver", solver)
+    window = window_length(cfg)
+    n = window * settings.sample_rate
+    if abs(n - round(n)) > 1e-9 * n or round(n) < 4:
+        raise ConfigError(f"ablation.window = {window:g} s is invalid: allowed is a whole number (>= 4) "
+                          f"of samples at {settings.sample_rate:g} Hz")
+    if settings.duration - settings.settle < window * (1 - 1e-9):
+        raise ConfigError(f"ablation.window = {window:g} s is invalid: the sampled time "
+                          f"{settings.duration - settings.settle:g} s must hold at least one window")
+    study = Study(ABLATION, ("case",))
+    for name, c in ablation_cases(kinds).items():
+        values = {**base, **c["switches"], "variant": "consistent"}
+        _check_params("ablation.base", values)
+        coords = {"case": name, "kind": c["kind"], "readings": "+".join(c["readings"]) or "none"}
+        study.cases[name] = Case(ABLATION, name, coords, values, solver,
+                                 tolerate_divergence=name != "consistent",
+                                 description=describe(c["kind"], c["readings"]))
+    _resolution_config(config, solver)  # checked before any job runs
+    return study
+
+
+def window_length(cfg: Mapping[str, Any]) -> float:
+    window = cfg.get("window", 0.1)
+    if isinstance(window, bool) or not isinstance(window, (int, float)) or not 0 < window < 1e4:
+        raise ConfigError(f"ablation.window = {window!r} is invalid: allowed is a number of seconds > 0")
+    return float(window)
+
+
+def _resolution_config(config: Mapping[str, Any], solver: Mapping[str, Any]) -> dict[str, Any]:
+    """The checked ``ablation.resolution`` block; ``solver``: the ablation runs' settings."""
+    path = "ablation.resolution"
+    cfg = _check_mapping(path, _check_mapping("ablation", config["ablation"]).get("resolution"))
+    for key in cfg:
+        if key not in _RESOLUTION_KEYS:
+            raise ConfigError(f"{path}.{key} is unknown: allowed are {', '.join(_RESOLUTION_KEYS)}")
+    tighter = cfg.get("tighter", [10, 100])
+    if not isinstance(tighter, list) or any(isinstance(f, bool) or not isinstance(f, (int, float)) or f <= 1
+                                            for f in tighter):
+        raise ConfigError(f"ablation.resolution.tighter = {tighter!r} is invalid: allowed is a list of "
+                          "factors > 1")
+    out = {"tighter": [float(f) for f in tighter],
+           "second": _check_mapping("ablation.resolution.second", cfg.get("second")),
+           "ode45": _check_mapping("ablation.resolution.ode45", cfg.get("ode45"))}
+    for key, default, lo in (("margin", 0.5, 0.0), ("min_duration", 0.5, 0.0)):
+        v = cfg.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v <= lo:
+            raise ConfigError(f"ablation.resolution.{key} = {v!r} is invalid: allowed is a number > {lo:g}")
+        out[key] = float(v)
+    closest = cfg.get("closest", 1)
+    if isinstance(closest, bool) or not isinstance(closest, int) or closest < 1:
+        raise ConfigError(f"ablation.resolution.closest = {closest!r} is invalid: allowed is an integer >= 1")
+    out["closest"] = closest
+    out["max_steps"] = cfg.get("max_steps")
+    if out["ode45"]:
+        ode = dict(out["ode45"])
+        cases = ode.pop("cases", ["consistent"])
+        known = ablation_cases()
+        if not isinstance(cases, list) or any(c not in known for c in cases):
+            raise ConfigError(f"ablation.resolution.ode45.cases = {cases!r} is invalid: allowed is a list of "
+                              "ablation case names")
+        out["ode45_cases"] = cases
+        out["ode45"] = ode
+        _check_solver("ablation.resolution.ode45", {**solver, "settle": 0.0, **ode})
+    if out["second"]:
+        _check_solver("ablation.resolution.second", {**solver, **out["second"]})
+    return out
+
+
+def numerical_damping(method: str, h: float, lam: Any) -> np.ndarray:
+    """The rate [1/s] at which an RK method at step h damps each mode beyond the model's own
+    growth: Re(lambda) - ln|R(h lambda)| / h (> 0: damped artificially, < 0: amplified).  A
+    setting resolves a mode when exp(-rate x 1 ms) > 0.9 and, for a mode that grows, when the
+    rate is small against its growth rate (tests/test_ablation.py checks the config's)."""
+    from .modes import amplification  # Numba: only where the check runs
+
+    lam = np.asarray(lam, dtype=complex)
+    return lam.real - np.log(amplification(method, h, lam)) / h
+
+
+# ------------------------------------------------------------------ windowed metrics
+def window_edges(times: np.ndarray, sample_rate: float, window: float) -> tuple[np.ndarray, int]:
+    """Start times of the whole windows of ``window`` s in a sampled run, and samples per window."""
+    n = int(round(window * sample_rate))
+    count = times.size // n
+    return times[:count * n:n], n
+
+
+def windowed(ds: xr.Dataset, window: float) -> xr.Dataset:
+    """Windowed metrics of one run: dims (signal, window); window = start time of each window [s].
+
+    A window with any non-finite sample (a run that diverged in or before it) is NaN."""
+    fs = float(ds.attrs["solver_sample_rate"])
+    times = ds.time.values
+    starts, n = window_edges(times, fs, window)
+    k = starts.size
+    if k == 0:
+        raise ValueError(f"window = {window:g} s is longer than the run's sampled time")
+
+    def cut(a: np.ndarray) -> np.ndarray:  # (time, ...) -> (window, n, ...)
+        return a[:k * n].reshape(k, n, *a.shape[1:])
+
+    sig = np.stack([cut(ds[s].values) for s in SIGNALS])  # (signal, window, n)
+    ok = np.all(np.isfinite(sig), axis=(0, 2))
+    with np.errstate(all="ignore"):
+        data = {"ptp": M.ptp(sig), "rms": M.rms(sig), "kurtosis": M.kurtosis(sig)}
+    for v in data.values():
+        v[:, ~ok] = np.nan
+    spin = cut(ds.spin_speed.values)  # (window, n, roller)
+    cage = cut(ds.cage_speed.values)
+    pocket = cut(ds.pocket_angle.values)
+    a = ds.attrs
+    omega_half = math.pi * a["param_speed"] / 60
+    spin_pure = omega_half * a["param_r_i"] * a["param_r_o"] / (a["param_r_r"] * a["param_r_m"])  # Eq 31
+    cage_pure = omega_half * (a["param_r_m"] - a["param_r_r"]) / a["param_r_m"]  # Eq 33
+    # Eq 1 with Eqs 7, 8, 10, 11: the pocket friction torque on roller j is -mu_c k_c r_m |w_j - phi_c| r_r,
+    # of fixed sign (it opposes forward spin); its power on the spin, summed over the rollers
+    # (the paper's pocket is undamped; pocket_damping is 0 in every ablation case)
+    torque = -a["param_mu_c"] * a["param_k_c"] * a["param_r_m"] * np.abs(pocket) * a["param_r_r"]
+    power = (torque * spin).sum(axis=-1)
+    with np.errstate(all="ignore"):
+        extra = {
+            "roller_slip_rate": M.slip_rate(spin_pure, spin.mean(axis=(1, 2))),
+            "cage_slip_rate": M.slip_rate(cage_pure, cage.mean(axis=1)),
+            "reverse_spin": (spin < 0).mean(axis=(1, 2)) * 100.0,
+            "pocket_friction_power": power.mean(axis=1),
+            "collective_pocket": np.ptp(pocket.mean(axis=-1), axis=1),
+        }
+    for v in extra.values():
+        v[~ok] = np.nan
+    W, SW = ("window",), ("signal", "window")
+    out = xr.Dataset({
+        "ptp": (SW, data["ptp"], {"units": "m s-2", "long_name": "peak-to-peak acceleration per window"}),
+        "rms": (SW, data["rms"], {"units": "m s-2", "long_name": "RMS acceleration per window"}),
+        "kurtosis": (SW, data["kurtosis"], {"units": "1", "long_name": "kurtosis (Pearson) per window"}),
+        "roller_slip_rate": (W, extra["roller_slip_rate"], {
+            "units": "%", "long_name": "roller slip rate, Eq 30, mean over rollers and window"}),
+        "cage_slip_rate": (W, extra["cage_slip_rate"], {"units": "%", "long_name": "cage slip rate, Eq 32"}),
+        "reverse_spin": (W, extra["reverse_spin"], {
+            "units": "%", "long_name": "share of roller samples spinning backwards (eta-dot < 0)"}),
+        "pocket_friction_power": (W, extra["pocket_friction_power"], {
+            "units": "W", "long_name": "mean power of the pocket friction torque on the spins "
+                                       "(Eqs 1, 7, 10); > 0: the friction feeds energy in"}),
+        "collective_pocket": (W, extra["collective_pocket"], {
+            "units": "rad", "long_name": "PTP of the roller-mean pocket angle mean_j(w_j - phi_c)"}),
+    }, coords={"signal": ("signal", np.array(SIGNALS, dtype=object), {"long_name": "acceleration signal"}),
+               "window": ("window", starts, {"units": "s", "long_name": "start of the time window"})})
+    out.attrs["window_length"] = window
+    return out
+
+
+_ATTR_KEEP = ("solver_method", "solver_rtol", "solver_max_step", "solver_h", "solver_duration",
+              "solver_atol_scale", "n_accepted", "wall_time")
+
+
+def aggregate(study: Study, paths: Mapping[str, str], window: float) -> xr.Dataset:
+    """The windowed metrics of every case of the ablation (or the resolution) study: dims
+    (case, signal, window), with each case's kind, readings, status and failure time."""
+    from .io import open_result
+
+    parts = []
+    failures = {}
+    for name, case in study.cases.items():
+        keep = ["ax_o", "ay_o", "spin_speed", "cage_speed", "pocket_angle"]
+        ds = open_result(paths[name], load=False)
+        run = ds[keep].load()
+        run.attrs = ds.attrs
+        w = windowed(run, window)
+        status = ds.attrs.get("status", "ok")
+        if status != "ok":
+            failures[name] = ds.attrs.get("failure", "")
+        w["diverged"] = xr.Variable((), np.int8(status != "ok"), {
+            "long_name": "the run has no result past failure_time", "flag_values": np.array([0, 1], np.int8),
+            "flag_meanings": "ok diverged"})
+        w["failure_time"] = xr.Variable((), float(ds.attrs.get("failure_time", np.nan)), {
+            "units": "s", "long_name": "simulated time of the solver fault"})
+        w["wall_time"] = xr.Variable((), float(ds.attrs.get("wall_time", np.nan)), {
+            "units": "s", "long_name": "wall time of the run (this machine)"})
+        w["n_accepted"] = xr.Variable((), float(ds.attrs.get("n_accepted", -1)), {
+            "units": "1", "long_name": "accepted steps (-1: diverged)"})
+        w["sim_duration"] = xr.Variable((), float(ds.attrs["solver_duration"]), {
+            "units": "s", "long_name": "simulated time asked for"})
+        w.attrs = {}
+        coords = {"case": [name]}
+        extra = {k: v for k, v in case.coords.items() if k != "case"}
+        w = w.expand_dims(coords)
+        for k, v in extra.items():
+            w = w.assign_coords({k: ("case", [v])})
+        w = w.assign_coords(description=("case", [case.description]),
+                            setting=("case", [json.dumps(case.solver, sort_keys=True)]))
+        parts.append(w)
+    out = xr.concat(parts, dim="case", join="outer", combine_attrs="drop")
+    out["case"].attrs["long_name"] = "ablation case" if study.name == ABLATION else "resolution run"
+    out.attrs = {"title": f"bearstudy {study.name}: windowed metrics of the validation case under the "
+                          "paper's printed readings", "study": study.name, "Conventions": "CF-1.10",
+                 "window_length": window, "failures": json.dumps(failures),
+                 "excluded": json.dumps(EXCLUDED), "paper_ptp": json.dumps(paper.VALIDATION_PTP["simulated"]),
+                 "case_params": json.dumps({n: c.params for n, c in study.cases.items()}, default=str)}
+    return out
+
+
+# ------------------------------------------------------------------ rules
+def band_ratio(ptp_x: Any, ptp_y: Any) -> np.ndarray:
+    """max(|log(ptp_x / 103.58)|, |log(ptp_y / 79.95)|) / log(REACH_FACTOR): <= 1 within the factor."""
+    sim = paper.VALIDATION_PTP["simulated"]
+    with np.errstate(all="ignore"):
+        d = np.maximum(np.abs(np.log(np.asarray(ptp_x, float) / sim["x"])),
+                       np.abs(np.log(np.asarray(ptp_y, float) / sim["y"])))
+    return d / math.log(REACH_FACTOR)
+
+
+def reach(ds: xr.Dataset) -> xr.Dataset:
+    """Per case: the windows within REACH_FACTOR of the paper's PTP (x and y both), the first
+    such window, and the closest approach (band_ratio's minimum over windows)."""
+    r = xr.DataArray(band_ratio(ds.ptp.sel(signal="ax_o"), ds.ptp.sel(signal="ay_o")),
+                     dims=("case", "window"), coords={"case": ds.case, "window": ds.window})
+    inside = r <= 1.0
+    first = xr.where(inside.any("window"), ds.window.where(inside).min("window"), np.nan)
+    return xr.Dataset({"ratio": r, "inside": inside, "n_inside": inside.sum("window"),
+                       "first_inside": first, "closest": r.min("window", skipna=True)})
+
+
+def select_for_resolution(ds: xr.Dataset, closest: int = 1) -> dict[str, str]:
+    """case -> why it gets a resolution check: every case with a window within REACH_FACTOR of
+    the paper's PTP; when there is none, the ``closest`` cases by band_ratio."""
+    rc = reach(ds)
+    inside = [str(c) for c in ds.case.values if int(rc.n_inside.sel(case=c)) > 0]
+    if inside:
+        return {c: f"within x{REACH_FACTOR:g} of the paper's PTP in {int(rc.n_inside.sel(case=c))} windows"
+                for c in inside}
+    ratio = rc.closest.fillna(np.inf)
+    order = [str(ds.case.values[i]) for i in np.argsort(ratio.values, kind="stable")]
+    return {c: f"closest to the paper's PTP (x{REACH_FACTOR ** float(ratio.sel(case=c)):.3g} away at best)"
+            for c in order[:closest]}
+
+
+def onset(ptp: xr.DataArray, reference: xr.DataArray, rise: float = ONSET_RISE) -> xr.DataArray:
+    """Start of the first window where the PTP of either signal exceeds ``rise`` x the median
+    windowed PTP of the reference run (the consistent model) of that signal; NaN if none.
+    ``ptp`` has dims (..., signal, window); ``reference`` (signal, window)."""
+    level = reference.median("window", skipna=True)
+    above = (ptp > rise * level).any("signal")
+    return xr.where(above.any("window"), ptp.window.where(above).min("window"), np.nan)
+
+
+def level_after(da: xr.DataArray, start: float, end: float) -> xr.DataArray:
+    """Median over the windows in [start, end) of a windowed metric (NaN where none)."""
+    sel = da.where((da.window >= start - 1e-12) & (da.window < end - 1e-12))
+    return sel.median("window", skipna=True)
+
+
+def compare_runs(ptp: Mapping[str, np.ndarray], rms: Mapping[str, np.ndarray], windows: np.ndarray,
+                 reference_level: np.ndarray, base: str = "base", agree: float = AGREE,
+                 rise: float = ONSET_RISE) -> list[dict[str, Any]]:
+    """The resolution verdict of one case from its runs at several settings, on synthetic or real
+    data.  ``ptp``/``rms`` map setting -> array (signal, window) on the common ``windows``
+    (starts, s); ``reference_level`` (signal,) is the consistent model's median windowed PTP.
+
+    Onset of each run: the first window with PTP > rise x reference_level (either signal).  The
+    level after onset: the median windowed PTP and RMS (per signal) from the base run's onset
+    (or from the start if it has none) to the end of the common windows.  A setting agrees with
+    the base when both onsets are absent or differ by at most max(agree x base onset, one
+    window), and every level differs from the base's by at most ``agree`` (relative)."""
+    step = float(np.median(np.diff(windows))) if windows.size > 1 else 0.0
+
+    def first_above(p: np.ndarray) -> float:
+        hit = np.flatnonzero(np.any(p > rise * reference_level[:, None], axis=0))
+        return float(windows[hit[0]]) if hit.size else math.nan
+
+    t_base = first_above(ptp[base])
+    start = t_base if math.isfinite(t_base) else float(windows[0])
+    sel = windows >= start - 1e-12
+
+    def levels(key):
+        with np.errstate(all="ignore"):
+            return (np.nanmedian(ptp[key][:, sel], axis=1) if sel.any() else np.full(2, np.nan),
+                    np.nanmedian(rms[key][:, sel], axis=1) if sel.any() else np.full(2, np.nan))
+
+    base_ptp, base_rms = levels(base)
+    rows = []
+    for key in ptp:
+        t = first_above(ptp[key])
+        lp, lr = levels(key)
+        finite = bool(np.all(np.isfinite(ptp[key][:, sel]))) and bool(np.all(np.isfinite(lp)))
+        if math.isfinite(t_base) != math.isfinite(t):
+            onset_ok = False
+        elif not math.isfinite(t):
+            onset_ok = True
+        else:
+            onset_ok = abs(t - t_base) <= max(agree * t_base, step) + 1e-12
+        with np.errstate(all="ignore"):
+            dp = np.max(np.abs(lp / base_ptp - 1)) if finite else math.nan
+            dr = np.max(np.abs(lr / base_rms - 1)) if finite else math.nan
+        ok = finite and onset_ok and dp <= agree and dr <= agree
+        rows.append({"setting": key, "onset [s]": t, "PTP x after onset": lp[0], "PTP y after onset": lp[1],
+                     "RMS x after onset": lr[0], "RMS y after onset": lr[1], "dPTP": dp, "dRMS": dr,
+                     "onset agrees": onset_ok, "agrees": ok})
+    return rows
+
+
+def resolution_verdicts(abl: xr.Dataset, res: xr.Dataset) -> list[dict[str, Any]]:
+    """One row per (group, setting) of the resolution study, by ``compare_runs`` on the windows
+    that every run of the group covers.  A group is a case near the paper's PTP, checked
+    against its ablation run (the base), or the ode45-like setting on a case (the base),
+    checked against its own tighter runs and the resolved ablation run.  The group's verdict:
+    'converged' when every run agrees with the base, 'solver-dependent' when one does not,
+    'no result' when a run diverged."""
+    ref_level = abl.ptp.sel(case="consistent").transpose("signal", "window").values
+    ref_level = np.nanmedian(ref_level, axis=1)
+    width = float(abl.attrs["window_length"])
+    rows = []
+    for group in dict.fromkeys(str(g) for g in res.group.values):
+        members = [str(c) for c in res.case.values if str(res.group.sel(case=c).values) == group]
+        base_case = str(res.base_case.sel(case=members[0]).values)
+        ode = group.endswith("__ode45")
+        runs: dict[str, xr.Dataset] = {} if ode else {"ablation run": abl.sel(case=base_case)}
+        for m in members:
+            runs[str(res.setting_name.sel(case=m).values)] = res.sel(case=m)
+        if ode:
+            runs["resolved (ablation run)"] = abl.sel(case=base_case)
+        n = min(int(round(float(r.sim_duration) / width)) for r in runs.values())
+        windows = abl.window.values[:n]
+        ptp = {k: r.ptp.transpose("signal", "window").values[:, :n] for k, r in runs.items()}
+        rms = {k: r.rms.transpose("signal", "window").values[:, :n] for k, r in runs.items()}
+        table = compare_runs(ptp, rms, windows, ref_level, base=next(iter(runs)))
+        diverged = any(int(r.diverged) for r in runs.values())
+        verdict = (NO_RESULT if diverged else CONVERGED if all(r["agrees"] for r in table)
+                   else SOLVER_DEPENDENT)
+        for row in table:
+            r = runs[row["setting"]]
+            rows.append({"group": group, "case": base_case, **row,
+                         "method": str(json.loads(str(r.setting.values)).get("method", "")),
+                         "diverged": bool(int(r.diverged)), "failure time [s]": float(r.failure_time),
+                         "wall per simulated s": float(r.wall_time) / float(r.sim_duration),
+                         "compared up to [s]": n * width, "verdict": verdict})
+    return rows
+
+
+# ------------------------------------------------------------------ the resolution study
+def plan_resolution(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
+    """The resolution runs of a workflow config, given the ablation's aggregate: each selected
+    case (``select_for_resolution``) at each ``tighter`` factor of the ablation's setting and with
+    the ``second`` method; and the ``ode45`` setting on its cases, with its own ``tighter``
+    factors.  Each run lasts max(onset + margin, min_duration), at most the ablation's run."""
+    ab = plan_ablation(config)
+    if ab is None:
+        raise ConfigError("ablation is missing: the resolution check needs the ablation block")
+    abl_solver = next(iter(ab.cases.values())).solver
+    rc = _resolution_config(config, abl_solver)
+    settings = SolverSettings(**abl_solver)
+    ref = abl.ptp.sel(case="consistent")
+    t_on = onset(abl.ptp, ref)
+    study = Study(RESOLUTION, ("case",))
+    extra = {"max_steps": rc["max_steps"]} if rc["max_steps"] else {}
+
+    def add(group, base_case, setting_name, solver, why):
+        case = ab.cases[base_case]
+        name = f"{base_case}__{setting_name}"
+        coords = {"case": name, "group": group, "base_case": base_case, "setting_name": setting_name,
+                  "why": why}
+        _check_solver(f"ablation.resolution ({name})", solver)
+        study.cases[name] = Case(RESOLUTION, name, coords, case.params, solver, True,
+                                 f"{case.description}; {setting_name}")
+
+    for base_case, why in select_for_resolution(abl, rc["closest"]).items():
+        t = float(t_on.sel(case=base_case))
+        duration = max((t if math.isfinite(t) else 0.0) + rc["margin"], rc["min_duration"])
+        duration = min(duration, settings.duration)
+        base = {**abl_solver, "duration": duration, "settle": 0.0}
+        for f in rc["tighter"]:
+            tight = settings.tighter(f)
+            add(base_case, base_case, f"tight{f:g}", {**base, "rtol": tight.rtol,
+                                                      "atol_scale": tight.atol_scale, **extra}, why)
+        if rc["second"]:
+            add(base_case, base_case, "second", {**base, **rc["second"], **extra}, why)
+    if rc["ode45"]:
+        ode = rc["ode45"]
+        ode_settings = SolverSettings(**{**abl_solver, "settle": 0.0, **ode})
+        for base_case in rc["ode45_cases"]:
+            group = f"{base_case}__ode45"
+            base = {**abl_solver, "settle": 0.0, **ode}
+            add(group, base_case, "ode45", base, "the ode45-like setting (the DP5 lead)")
+            for f in rc["tighter"]:
+                tight = ode_settings.tighter(f)
+                atol = {k: v for k, v in ode_settings.atol.items()}
+                add(group, base_case, f"ode45_tight{f:g}",
+                    {**base, "rtol": tight.rtol, "atol": atol, "atol_scale": tight.atol_scale}, "")
+    return study
+
+
+# ------------------------------------------------------------------ running one case
+def progress_logger(log: Callable[[str], None], duration: float,
+                    every: float = 0.1) -> Callable[[float], None]:
+    """A callback for ``simulate(report=...)``: one log line per ``every`` simulated seconds."""
+    start = time.perf_counter()
+    state = {"next": every}
+
+    def report(t: float) -> None:
+        if t + 1e-12 >= state["next"] or t >= duration:
+            log(f"simulated {t:.3f} of {duration:.3f} s, wall {time.perf_counter() - start:.1f} s")
+            while state["next"] <= t + 1e-12:
+                state["next"] += every
+
+    return report
+
+
+def settings_summary(solver: Mapping[str, Any]) -> str:
+    s = SolverSettings(**solver)
+    d = asdict(s)
+    keys = ("method", "rtol", "atol_scale", "max_step", "h", "duration")
+    return ", ".join(f"{k} {d[k]:g}" if isinstance(d[k], float) else f"{k} {d[k]}" for k in keys)
+
+
+# ------------------------------------------------------------------ workflow jobs
+def simulate_job(spec: Mapping[str, Any], output: str, log_path: str | None = None,
+                 every: float = 0.1) -> None:
+    """One ablation or resolution case -> one zarr store, a log line per ``every`` simulated s."""
+    from .io import write_result
+    from .pipeline import log, logged
+    from .runner import run_case  # Numba: imported only by the jobs that simulate
+
+    case = Case.from_spec(spec)
+    with logged(log_path, f"simulate {case.study}/{case.name}: {case.description}; "
+                          f"{settings_summary(case.solver)}"):
+        ds = run_case(case, report=progress_logger(log.info, float(case.solver["duration"]), every))
+        log.info("status %s, wall %.2f s, %s accepted steps", ds.attrs["status"],
+                 ds.attrs.get("wall_time", 0), ds.attrs.get("n_accepted"))
+        if ds.attrs["status"] != "ok":
+            log.warning("diverged: %s", ds.attrs["failure"])
+        write_result(ds, output)
+
+
+def aggregate_job(name: str, specs: Sequence[Mapping[str, Any]], inputs: Sequence[str], output: str,
+                  window: float, log_path: str | None = None) -> None:
+    """The ablation's (or the resolution check's) runs -> one zarr store of windowed metrics."""
+    from .io import write_result
+    from .pipeline import log, logged
+
+    with logged(log_path, f"aggregate {name}: {len(specs)} cases, windows of {window:g} s"):
+        cases = [Case.from_spec(s) for s in specs]
+        study = Study(name, ("case",), {c.name: c for c in cases})
+        ds = aggregate(study, dict(zip(study.cases, inputs, strict=True)), window)
+        log.info("dimensions %s", dict(ds.sizes))
+        write_result(ds, output)
+
+
+def plot_job(input_path: str, output: str, log_path: str | None = None,
+             resolution: str | None = None) -> None:
+    """Windowed PTP against time, one line per case -> PNG."""
+    from . import plots_ablation
+    from .io import open_result
+    from .pipeline import logged
+
+    with logged(log_path, "plot the ablation's windowed PTP"):
+        fig = plots_ablation.windowed_ptp(open_result(input_path),
+                                          open_result(resolution) if resolution else None)
+        plots_ablation.save(fig, output)

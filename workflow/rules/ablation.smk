@@ -1,0 +1,81 @@
+# Issue 13: the paper's printed readings alone, in pairs and reverted (the `ablation` block of the
+# config), and the resolution check of the cases near the paper's PTP (bearstudy.ablation).
+# The resolution runs depend on the ablation's results, so its aggregate is a checkpoint.
+
+
+include: "ablation_common.smk"
+
+
+if ABLATION is not None:
+
+    rule simulate_ablation_case:
+        """One ablation or resolution run (a divergence is recorded with its time)."""
+        output:
+            directory(f"{RESULTS}/runs/{{astudy}}/{{case}}.zarr"),
+        wildcard_constraints:
+            astudy=f"{ba.ABLATION}|{ba.RESOLUTION}",
+        params:
+            spec=ablation_spec,
+        conda:
+            "../envs/bearstudy.yaml"
+        log:
+            f"{RESULTS}/logs/simulate/{{astudy}}/{{case}}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/simulate/{{astudy}}/{{case}}.tsv"
+        threads: 1
+        script:
+            "../scripts/simulate_ablation_case.py"
+
+    checkpoint aggregate_ablation:
+        """The ablation's windowed metrics (dims case, signal, window)."""
+        input:
+            [case_store(ba.ABLATION, name) for name in ABLATION.cases],
+        output:
+            directory(f"{RESULTS}/{ba.ABLATION}.zarr"),
+        params:
+            name=ba.ABLATION,
+            specs=[case.to_spec() for case in ABLATION.cases.values()],
+            window=ba.window_length(config["ablation"]),
+        conda:
+            "../envs/bearstudy.yaml"
+        log:
+            f"{RESULTS}/logs/aggregate/{ba.ABLATION}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/aggregate/{ba.ABLATION}.tsv"
+        script:
+            "../scripts/aggregate_ablation.py"
+
+    rule aggregate_resolution:
+        """The resolution runs' windowed metrics (dims case, signal, window)."""
+        input:
+            resolution_stores,
+        output:
+            directory(f"{RESULTS}/{ba.RESOLUTION}.zarr"),
+        params:
+            name=ba.RESOLUTION,
+            specs=resolution_specs,
+            window=ba.window_length(config["ablation"]),
+        conda:
+            "../envs/bearstudy.yaml"
+        log:
+            f"{RESULTS}/logs/aggregate/{ba.RESOLUTION}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/aggregate/{ba.RESOLUTION}.tsv"
+        script:
+            "../scripts/aggregate_ablation.py"
+
+    rule plot_ablation:
+        """Windowed PTP against time, one line per case, the paper's values as lines."""
+        input:
+            data=f"{RESULTS}/{ba.ABLATION}.zarr",
+        output:
+            report(f"{RESULTS}/figures/ablation_ptp.png", caption="../report/ablation.rst",
+                   category="Figures"),
+        conda:
+            "../envs/bearstudy.yaml"
+        log:
+            f"{RESULTS}/logs/figures/ablation_ptp.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/figures/ablation_ptp.tsv"
+        script:
+            "../scripts/plot_ablation.py"

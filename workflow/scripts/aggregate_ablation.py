@@ -1,0 +1,4 @@
+from bearstudy.ablation import aggregate_job
+
+aggregate_job(snakemake.params.name, snakemake.params.specs, list(snakemake.input),  # noqa: F821
+              snakemake.output[0], snakemake.params.window, snakemake.log[0])  # noqa: F821
