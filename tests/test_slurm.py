@@ -22,8 +22,10 @@ from conftest import ROOT, SNAKEMAKE, copy_workflow, snakemake
 from bearstudy import open_result
 
 PROFILE = ROOT / "profiles" / "slurm"
-#: test-only settings: poll SLURM every second instead of after 40 s, and log each sbatch call
+#: test-only settings: poll SLURM every second instead of after 40 s
 FAST = ("--slurm-init-seconds-before-status-checks", "1", "--seconds-between-status-checks", "1")
+#: the tiny workflow's 31 cases in two group jobs, one for each CPU of a 2-CPU test node
+GROUPS = ("--group-components", "sims=16", "post=3")
 
 
 def why_no_slurm() -> str | None:
@@ -83,18 +85,19 @@ def assert_same_arrays(a, b, where: str):
 
 
 def sbatch_calls(text: str) -> list[dict]:
-    """What each SLURM job asked for, from the plugin's `sbatch call:` lines (--verbose)."""
+    """What each SLURM job asked for and ran, from the plugin's `sbatch call:` lines (--verbose)."""
     calls = []
     for line in text.splitlines():
         if "sbatch call:" not in line:
             continue
-        opts = line.split("--wrap=")[0]
+        opts, wrap = line.split("--wrap=", 1)
+        targets = wrap.split("--target-jobs", 1)[1].split(" --", 1)[0]
         calls.append({
-            "comment": re.search(r"--comment (\S+)", opts).group(1),
+            "log": re.search(r"--output (\S+)", opts).group(1),
             "minutes": int(re.search(r" -t (\d+)", opts).group(1)),
             "mem_mb": int(re.search(r"--mem (\d+)", opts).group(1)),
             "cpus": int(re.search(r"--cpus-per-task=(\d+)", opts).group(1)),
-            "cases": line.count("simulate_case:study="),
+            "rules": re.findall(r"'(\w+):", targets),
         })
     return calls
 
@@ -103,27 +106,31 @@ def sbatch_calls(text: str) -> list[dict]:
 def slurm_run(tmp_path_factory) -> tuple[Path, str]:
     """The tiny workflow run end to end through profiles/slurm; its directory and its output."""
     work = copy_workflow(tmp_path_factory.mktemp("slurm"))
-    proc = snakemake(work, "--profile", str(PROFILE), *FAST, "--verbose", timeout=900)
+    proc = snakemake(work, "--profile", str(PROFILE), *FAST, *GROUPS, "--verbose", timeout=900)
     return work, proc.stdout + proc.stderr
 
 
 def test_every_job_asks_for_what_it_uses(slurm_run, tiny_run):
     _, log = slurm_run
     prof = profile()
-    res = prof["default-resources"]
-    per_case = prof["set-resources"]["simulate_case"]["runtime"]
-    group_size = prof["group-components"]["sims"]
+    res, groups = prof["default-resources"], prof["groups"]
+    components = dict(arg.split("=") for arg in GROUPS[1:])
+
+    def runtime(rule):
+        return prof["set-resources"].get(rule, {}).get("runtime", res["runtime"])
+
     calls = sbatch_calls(log)
-    groups = [c for c in calls if c["comment"] == "rule_sims_simulate_case"]
-    others = [c for c in calls if c not in groups]
     n_cases = len(list((tiny_run / "results" / "runs").glob("*/*.zarr")))
-    # a group job: its cases one after another on one CPU, the memory of one case, their runtimes summed
-    assert sum(g["cases"] for g in groups) == n_cases and len(groups) == -(-n_cases // group_size)
-    for g in groups:
-        assert 1 <= g["cases"] <= group_size
-        assert (g["cpus"], g["mem_mb"], g["minutes"]) == (prof["cores"], res["mem_mb"], g["cases"] * per_case)
-    assert others and all((c["cpus"], c["mem_mb"], c["minutes"]) == (1, res["mem_mb"], res["runtime"])
-                          for c in others)
+    assert sum(c["rules"].count("simulate_case") for c in calls) == n_cases
+    assert len(calls) < n_cases
+    for c in calls:
+        group = {groups.get(rule) for rule in c["rules"]}
+        assert len(group) == 1 and (len(c["rules"]) == 1 or None not in group), c
+        # one CPU and one case's memory; a group's jobs run one after another, so their runtimes add up
+        assert (c["cpus"], c["mem_mb"]) == (prof["cores"], res["mem_mb"]), c
+        assert c["minutes"] == sum(runtime(rule) for rule in c["rules"]), c
+        if "simulate_case" in c["rules"]:
+            assert "/group_sims_" in c["log"] and len(c["rules"]) <= int(components["sims"]), c
 
 
 def test_every_output_exists_with_the_arrays_of_a_local_run(slurm_run, tiny_run):
@@ -147,7 +154,7 @@ def test_cancelled_job_names_its_slurm_log_and_a_rerun_redoes_only_the_missing_c
         shutil.rmtree(path)
     out = work / "run.log"
     with out.open("w") as fh:
-        run = subprocess.Popen([SNAKEMAKE, "--profile", str(PROFILE), *FAST, "--retries", "0",
+        run = subprocess.Popen([SNAKEMAKE, "--profile", str(PROFILE), *FAST,
                                 "results/gravity.zarr", "--configfile", ".test/config.yaml"],
                                cwd=work, stdout=fh, stderr=subprocess.STDOUT, text=True)
         try:

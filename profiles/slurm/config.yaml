@@ -1,25 +1,27 @@
-# Snakemake profile for a SLURM cluster (snakemake >= 9, snakemake-executor-plugin-slurm >= 2).
+# Snakemake profile for a SLURM cluster (snakemake >= 9, snakemake-executor-plugin-slurm >= 2.0.1).
 # Install:   .venv/bin/pip install -e ".[workflow,slurm]"
 # Run:       .venv/bin/snakemake --profile profiles/slurm        (README: "On a SLURM cluster")
 #
-# What each SLURM job asks for (checked by tests/test_slurm.py against the plugin's sbatch calls):
-#   * group job `sims`, up to 20 simulate_case jobs: --cpus-per-task=1 --mem 1000 -t 40
-#     The plugin runs the members of a group one after another (the group's inner Snakemake is
-#     started with --jobs 1), so the group uses one CPU at a time.  `cores: 1` makes Snakemake
-#     compute the group's resources for exactly that: with one core, every case is its own
-#     layer, layers run in series, so CPUs and memory are the largest member's (1 CPU, 1000 MB)
-#     and the runtime is the sum over the members (20 x 2 min).  Without `cores: 1` Snakemake
-#     sums CPUs and memory over the group as if its 20 cases ran at once (20 CPUs, 20 GB), and
-#     the job waits for ever on any node smaller than that.  (`--cores` is "local" in Snakemake's
-#     resource scopes: it bounds each group job, not how many jobs run at once; `jobs` does that.)
-#   * every other job (aggregate_study, plot_*, make_table, write_report): one job each,
-#     --cpus-per-task=1 --mem 1000 -t 10.
+# What each SLURM job asks for (tests/test_slurm.py checks the plugin's sbatch calls against it):
+#   * group job `sims`, up to 20 simulate_case jobs: --cpus-per-task=1 --mem 1000, -t 2 min per case
+#     (-t 40 for 20 cases).
+#   * group job `post`, the aggregation, figures and tables of up to 3 studies:
+#     --cpus-per-task=1 --mem 1000, -t 5 min per job in it.
+#   * write_report alone: --cpus-per-task=1 --mem 1000 -t 5.
+# Why: the plugin runs the members of a group one after another (it starts the group's inner
+# Snakemake with --jobs 1), so a group job uses one CPU at a time.  `cores: 1` makes Snakemake
+# compute the group's resources for exactly that: with one core, every member is its own layer and
+# layers run in series, so CPUs and memory are the largest member's and the runtime is the sum of
+# the members'.  Without it Snakemake sums CPUs and memory over the group as if its 20 cases ran at
+# once (20 CPUs, 20 GB): the job waits for ever on a smaller node, or holds 20 cores for work on one.
+# (`--cores` is "local" in Snakemake's resource scopes: it bounds each group job, not how many jobs
+# run at once; `jobs` does that.)
 #
 # What a site sets (here, or on the command line with --default-resources / --slurm-...):
 #   slurm_partition  where the jobs go; unset, the plugin takes the cluster's default partition.
 #   slurm_account    the account charged; unset, the plugin guesses it from `sacct` and goes on
 #                    without one if it cannot (set `slurm-no-account: true` where none exist).
-#   slurm-status-command  see below.
+#   slurm-status-command  see the end of this file.
 executor: slurm
 jobs: 100                # SLURM jobs queued or running at once
 cores: 1                 # CPUs one group job may use: its cases run in series on one CPU (see above)
@@ -30,16 +32,27 @@ rerun-incomplete: true   # a run killed half way redoes its unfinished jobs on t
 default-resources:
   # slurm_partition: "standard"
   # slurm_account: "your_account"
-  runtime: 10            # minutes per job (the slowest full-config rule takes well under 1 min)
+  runtime: 5             # minutes per job (no full-config aggregation, figure or table takes 30 s)
   mem_mb: 1000           # one case holds under 400 MB (max_rss in results/benchmarks/)
   cpus_per_task: 1       # every rule is single-threaded
 set-resources:
   simulate_case:
     runtime: 2           # minutes per case: the slowest full-config case takes 42 s
-groups:
+groups:                  # rule -> group: the jobs of a group go to SLURM together, as one job
   simulate_case: sims
-group-components:
+  aggregate_study: post
+  plot_fig4: post
+  plot_fig6: post
+  plot_fig7: post
+  plot_fig8: post
+  plot_fig9: post
+  plot_fig10: post
+  plot_fig11: post
+  plot_fig12: post
+  make_table: post
+group-components:        # how many unconnected parts of the job graph one group job may take
   sims: 20               # 20 operating points per SLURM job
+  post: 3                # the aggregation, figures and tables of 3 studies per SLURM job
 # Job status: `squeue` works on every cluster, with or without an accounting database
 # (slurmdbd), as long as SLURM keeps finished jobs listed for MinJobAge (default 300 s) seconds.
 # `sacct` (the plugin's default whenever the binary is installed) sees no job at all where no
