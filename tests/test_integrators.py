@@ -38,7 +38,7 @@ def exact(t, w=2.0):
 
 
 def run(method, rhs, p, y0, t_end, rtol=1e-8, atol=1e-12, h=None, hmax=np.inf,
-        samples=None, max_steps=10**7):
+        samples=None, max_steps=10**7, h_floor=0.0, window=I.COLLAPSE_WINDOW, pause_rhs=0):
     tb = I.TABLEAUX[method]
     mid = I.METHODS.index(method)
     y = np.array(y0, float)
@@ -54,7 +54,8 @@ def run(method, rhs, p, y0, t_end, rtol=1e-8, atol=1e-12, h=None, hmax=np.inf,
     info = np.zeros(3)
     status, t, _, i = I.solve(rhs, p, mid, 0.0, t_end, y, f, h, tb.A, tb.B, tb.C, tb.E, tb.E3,
                               tb.P, tb.n_stages, tb.error_order, atol_v, rtol_v, hmax, max_steps,
-                              counters, info, samples, 0, out)
+                              counters, info, samples, 0, out, h_floor, window, pause_rhs,
+                              np.zeros(2))
     return status, y, out, counters, info
 
 
@@ -147,3 +148,96 @@ def test_simulation_error_names_time_step_and_component():
     msg = str(err.value)
     assert "t = " in msg and "step h = " in msg and "offending components" in msg
     assert err.value.t >= 0 and err.value.h > 0
+
+
+# ------------------------------------------------------------------ tableaux as data
+@pytest.mark.parametrize("method, cls", [("dp54", "RK45"), ("dop853", "DOP853")])
+def test_tableaux_are_scipys_to_the_bit(method, cls):
+    import scipy.integrate as si
+
+    ref = getattr(si, cls)
+    tb = I.TABLEAUX[method]
+    s = ref.n_stages
+    assert (tb.order, tb.error_order, tb.n_stages) == (ref.order, ref.error_estimator_order, s)
+    same = np.testing.assert_array_equal
+    same(tb.B, ref.B)
+    same(tb.A[s, :s], ref.B)  # the FSAL stage
+    if method == "dp54":
+        same(tb.A[:s, :s - 1], ref.A)
+        same(tb.C[:s], ref.C)
+        same(tb.E, ref.E)
+        same(tb.P, ref.P)
+    else:
+        same(tb.A[:s, :s], ref.A)
+        same(tb.A[s + 1:], ref.A_EXTRA)
+        same(tb.C, np.concatenate([ref.C, [1.0], ref.C_EXTRA]))
+        same(tb.E, ref.E5)
+        same(tb.E3, ref.E3)
+        same(tb.P, ref.D)
+
+
+def test_integrators_do_not_load_scipy_integrate():
+    import subprocess
+    import sys
+
+    code = "import sys, bearstudy.integrators; print('scipy.integrate' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+# ------------------------------------------------------------------ pauses and collapse
+@pytest.mark.parametrize("method", ["rk4", "dp54", "dop853"])
+def test_a_paused_solve_resumes_to_the_bit(method):
+    tb = I.TABLEAUX[method]
+    mid = I.METHODS.index(method)
+    samples = np.linspace(0.0, 3.0, 301)
+    runs = []
+    for pause in (0, 1):  # 1: back to the caller after every accepted step
+        y = Y0.copy()
+        f = np.empty(3)
+        oscillator(0.0, y, P_OSC, f)
+        atol, rtol = np.full(3, 1e-12), np.full(3, 1e-8)
+        out = np.zeros((samples.size, 3))
+        counters, info, watch = np.zeros(3, np.int64), np.zeros(3), np.zeros(2)
+        t, h, i, calls = 0.0, 0.01, 0, 0
+        status = I.STATUS_PAUSED
+        while status == I.STATUS_PAUSED:
+            status, t, h, i = I.solve(oscillator, P_OSC, mid, t, 3.0, y, f, h, tb.A, tb.B, tb.C, tb.E,
+                                      tb.E3, tb.P, tb.n_stages, tb.error_order, atol, rtol, np.inf,
+                                      10**7, counters, info, samples, i, out, 0.0, 1, pause, watch)
+            calls += 1
+        assert status == I.STATUS_OK and t == 3.0
+        runs.append((y, out, counters, calls))
+    (y0, out0, c0, calls0), (y1, out1, c1, calls1) = runs
+    assert calls0 == 1 and calls1 > 5  # it really paused, and went on
+    np.testing.assert_array_equal(y1, y0)
+    np.testing.assert_array_equal(out1, out0)
+    np.testing.assert_array_equal(c1, c0)
+
+
+@pytest.mark.parametrize("method", ["dp54", "dop853"])
+def test_collapse_is_progress_below_the_floor_per_attempt(method):
+    # the oscillator at a step capped at hmax: a run whose steps stay below h_floor over a
+    # window is stopped as collapsed, one just above the floor runs to the end
+    floor, window = 1e-3, 200
+    status, y, out, counters, info = run(method, oscillator, P_OSC, Y0, 2.0, h=0.5 * floor,
+                                         hmax=0.5 * floor, h_floor=floor, window=window)
+    assert status == I.STATUS_COLLAPSE
+    assert counters[0] + counters[1] == window  # at the end of the first window
+    assert info[0] == pytest.approx(window * 0.5 * floor) and info[1] == pytest.approx(0.5 * floor)
+    assert 0 <= info[2] < 3
+    status, y, *_ = run(method, oscillator, P_OSC, Y0, 2.0, h=1.5 * floor, hmax=1.5 * floor,
+                        h_floor=floor, window=window)
+    assert status == I.STATUS_OK
+    np.testing.assert_allclose(y, exact(2.0), atol=1e-6)
+
+
+def test_collapse_floor_is_the_models_fastest_time_scale():
+    # the oscillator's eigenvalues are +-2i and 0: |lambda|_max = 2
+    typical, rel = np.full(3, 1e-8), np.ones(3, bool)
+    assert I.fastest_rate(oscillator, P_OSC, 0.0, Y0, typical, rel) == pytest.approx(2.0, rel=1e-6)
+    assert I.collapse_floor(oscillator, P_OSC, 0.0, Y0, typical, rel) == pytest.approx(
+        I.COLLAPSE_FRACTION / 2.0, rel=1e-6)
+    # a Jacobian that cannot be formed switches the check off rather than cutting a run
+    assert I.collapse_floor(nan_after, np.array([-1.0]), 0.0, np.zeros(1), np.ones(1),
+                            np.ones(1, bool)) == 0.0

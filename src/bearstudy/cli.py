@@ -227,6 +227,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"bearstudy: simulation failed: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: the run returns to Python every ~0.1 s (integrators.PAUSE_RHS)
+        if args.debug:
+            raise
+        print("bearstudy: interrupted (Ctrl-C): nothing was written", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -84,6 +84,12 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     else:
         h = I.first_step(K.rhs, p, 0.0, y, f, tb.order, atol, rtol, settings.duration, max_step)
         counters[2] += 1
+    # a step that collapses far below the model's fastest time scale fails fast (issue 12 item 4)
+    # (finite-difference steps from the default tolerances: the model's scales, not the run's)
+    typical, rel = SolverSettings().tolerances(params.Z)
+    h_floor = 0.0 if method == I.RK4 else I.collapse_floor(K.rhs, p, 0.0, y, typical, rel > 0)
+    h_floor = min(h_floor, 0.5 * max_step)  # a step held small on purpose is no collapse
+    watch = np.zeros(2)  # [t, attempts] at the start of the collapse check's window
     n_chunks = max(1, min(200, int(settings.duration / 1e-3)))
     edges = np.linspace(0.0, settings.duration, n_chunks + 1)
     bar = None
@@ -97,10 +103,15 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     start = time.perf_counter()
     try:
         for t_end in edges[1:]:
-            status, t, h, i_sample = I.solve(
-                K.rhs, p, method, t, float(t_end), y, f, h, tb.A, tb.B, tb.C, tb.E, tb.E3, tb.P,
-                tb.n_stages, tb.error_order, atol, rtol, max_step, settings.max_steps,
-                counters, info, times, i_sample, out)
+            status = I.STATUS_PAUSED
+            while status == I.STATUS_PAUSED:  # back in Python every PAUSE_RHS calls: Ctrl-C works
+                status, t, h, i_sample = I.solve(
+                    K.rhs, p, method, t, float(t_end), y, f, h, tb.A, tb.B, tb.C, tb.E, tb.E3, tb.P,
+                    tb.n_stages, tb.error_order, atol, rtol, max_step, settings.max_steps,
+                    counters, info, times, i_sample, out, h_floor, I.COLLAPSE_WINDOW, I.PAUSE_RHS,
+                    watch)
+                if bar is not None and status == I.STATUS_PAUSED:
+                    bar.update(t - bar.n)
             if status != I.STATUS_OK:
                 err = _fail(status, info, params.Z, y)
                 err.partial = (times[:i_sample].copy(), out[:i_sample].copy())
@@ -116,7 +127,8 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     if i_sample != times.size:  # cannot happen unless the sampling logic is broken
         raise SimulationError(f"only {i_sample} of {times.size} samples were written", t, h, [])
     stats = {"n_accepted": int(counters[0]), "n_rejected": int(counters[1]),
-             "n_rhs": int(counters[2]), "wall_time_integrate": wall, "max_step_used": max_step}
+             "n_rhs": int(counters[2]), "wall_time_integrate": wall, "max_step_used": max_step,
+             "collapse_step": h_floor}
     return times, out, stats
 
 
