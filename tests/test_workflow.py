@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import re
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -107,32 +108,55 @@ def test_nothing_to_do_after_a_run(tiny_run):
     assert planned_jobs(snakemake(tiny_run, "-n")) == {}
 
 
-def test_rerun_semantics(tiny_run, tmp_path):
-    """Editing one figure script re-renders only that figure; adding a grid value simulates only
-    the new case; a single figure target builds alone."""
+def planned_figures(proc) -> set[str]:
+    """The figures a dry run would draw."""
+    return set(re.findall(r"output: results/figures/(\w+)\.png", proc.stdout + proc.stderr))
+
+
+def test_rerun_semantics(tiny_run, tmp_path, monkeypatch):
+    """Editing one figure's function in plots.py re-renders only that figure, editing a helper
+    the figures of one study share re-renders those, editing the script re-renders all; adding a
+    grid value simulates only the new case; a single figure target builds alone."""
     work = copy_workflow(tmp_path / "w")
     shutil.copytree(tiny_run / "results", work / "results")
     shutil.copytree(tiny_run / ".snakemake", work / ".snakemake",
                     ignore=shutil.ignore_patterns("locks", "log", "incomplete"))
+    shutil.copytree(ROOT / "src", work / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    monkeypatch.setenv("PYTHONPATH", str(work / "src"))  # the workflow reads this copy's plots.py
     assert planned_jobs(snakemake(work, "-n")) == {}
 
-    script = work / "workflow" / "scripts" / "plot_fig6.py"
+    plots = work / "src" / "bearstudy" / "plots.py"
+    original = plots.read_text()
+    for old, new, figures in (
+            ('"""Sect 4.1, Fig 6: PTP', '"""Sect 4.1, Fig 6 (edited): PTP', {"fig6"}),
+            ("    variants = variants_of(ds)\n", "    variants = variants_of(ds)  # edited\n",
+             {"fig7", "fig8", "fig9", "fig10"})):
+        assert original.count(old) == 1, old
+        plots.write_text(original.replace(old, new))
+        proc = snakemake(work, "-n")
+        assert planned_jobs(proc) == {"plot_figure": len(figures), "all": 1}
+        assert planned_figures(proc) == figures
+    plots.write_text(original)
+    assert planned_jobs(snakemake(work, "-n")) == {}
+    script = work / "workflow" / "scripts" / "plot_figure.py"
     script.write_text(script.read_text() + "# a comment: the code changed\n")
-    assert planned_jobs(snakemake(work, "-n")) == {"plot_fig6": 1, "all": 1}
+    assert planned_figures(snakemake(work, "-n")) == set(FIGURES)
     script.write_text(script.read_text().replace("# a comment: the code changed\n", ""))
 
     cfg = tiny_config()
     cfg["studies"]["gravity"]["grid"]["gravity"].append(3.0)
     (work / "more.yaml").write_text(yaml.safe_dump(cfg))
-    jobs = planned_jobs(snakemake(work, "-n", config="more.yaml"))
+    proc = snakemake(work, "-n", config="more.yaml")
+    jobs = planned_jobs(proc)
     assert jobs["simulate_case"] == 2  # gravity 3 for both variants, nothing else
-    assert jobs["aggregate_study"] == 1 and "plot_fig7" not in jobs and "plot_fig4" not in jobs
-    assert {"plot_fig6", "write_report"} <= set(jobs)
+    assert jobs["aggregate_study"] == 1 and planned_figures(proc) == {"fig6"}
+    assert {"plot_figure", "write_report"} <= set(jobs)
 
     fresh = copy_workflow(tmp_path / "fresh")
-    jobs = planned_jobs(snakemake(fresh, "-n", "results/figures/fig6.png"))
+    proc = snakemake(fresh, "-n", "results/figures/fig6.png")
     n_gravity = len(cfg["variants"]) * (len(cfg["studies"]["gravity"]["grid"]["gravity"]) - 1)
-    assert jobs == {"simulate_case": n_gravity, "aggregate_study": 1, "plot_fig6": 1}
+    assert planned_jobs(proc) == {"simulate_case": n_gravity, "aggregate_study": 1, "plot_figure": 1}
+    assert planned_figures(proc) == {"fig6"}
 
 
 def test_measured_signal_is_overlaid_and_reported(tiny_run, tmp_path):
@@ -146,8 +170,9 @@ def test_measured_signal_is_overlaid_and_reported(tiny_run, tmp_path):
     cfg = tiny_config()
     cfg["measured"] = "measured.csv"
     (work / "m.yaml").write_text(yaml.safe_dump(cfg))
-    jobs = planned_jobs(snakemake(work, "-n", config="m.yaml"))
-    assert jobs == {"plot_fig4": 1, "write_report": 1, "all": 1}
+    proc = snakemake(work, "-n", config="m.yaml")
+    assert planned_jobs(proc) == {"plot_figure": 1, "write_report": 1, "all": 1}
+    assert planned_figures(proc) == {"fig4"}
     before = (work / "results" / "figures" / "fig4.png").read_bytes()
     snakemake(work, "-j1", config="m.yaml")
     assert (work / "results" / "figures" / "fig4.png").read_bytes() != before
@@ -168,9 +193,25 @@ def test_default_model_fault_fails_its_job_and_leaves_no_output(tmp_path):
 
 
 def test_snakemake_html_report(tiny_run):
+    """Figures and tables grouped by paper section (numbered categories, in order), none under
+    'Other', one caption each."""
+    from bearstudy import registry
+
     proc = snakemake(tiny_run, "--report", "results/report.html")
     html = (tiny_run / "results" / "report.html").read_text(errors="replace")
-    assert proc.returncode == 0 and "fig6.png" in html and "Table 1" in html
+    assert proc.returncode == 0 and "fig6.png" in html
+    categories = json.loads(re.search(r"categories = (\{.*?\});", html).group(1))
+    assert "Other" not in categories
+    where = {Path(f).stem: cat for cat, subs in categories.items() for files in subs.values() for f in files}
+    for name in [*FIGURES, "table1", "table2", "table3"]:
+        assert where[name] == registry.category(name), name
+    numbered = sorted(c for c in categories if c[0].isdigit())
+    assert numbered == [f"{k + 1}. {s}" for k, s in enumerate(registry.SECTIONS)]
+    for caption in ("Fig 4 (Sect 3)", "Fig 6 (Sect 4.1)", "Fig 10 (Sect 4.2): largest roller",
+                    "Fig 12 (Sect 4.3)",
+                    "Table 1 (Sect 3): every parameter", "Table 2 (Sect 4.3): PTP and RMS of the outer",
+                    "Table 3 (Sect 4.3): PTP and RMS of the inner"):
+        assert caption in html, caption
 
 
 def test_lint_is_clean():
@@ -221,3 +262,12 @@ def test_notebook_runs_against_the_results(tiny_run):
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
     assert not [o for o in outputs if o.output_type == "error"]
     assert any("cage slip rate" in str(o) for o in outputs)
+    # every plot cell (tag 'figure': xarray, a time series, a spectrum, bearstudy.plots) shows one
+    # image inline: no backend switched off, no '<Figure size ...>' text in place of the image
+    plot_cells = [c for c in nb.cells if "figure" in c.metadata.get("tags", [])]
+    assert len(plot_cells) >= 4
+    for cell in plot_cells:
+        images = [o for o in cell.outputs if "image/png" in o.get("data", {})]
+        assert len(images) == 1, cell.source
+        assert not any("<Figure size" in str(o.get("data", {}).get("text/plain", "")) for o in cell.outputs
+                       if "image/png" not in o.get("data", {})), cell.source

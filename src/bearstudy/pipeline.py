@@ -80,37 +80,26 @@ def aggregate_study(name: str, specs: Sequence[Mapping[str, Any]], inputs: Seque
 
 def plot_figure(name: str, inputs: Sequence[str], output: str, log_path: str | None = None,
                 **options: Any) -> None:
-    """One of the paper's figures -> PNG."""
-    from . import plots  # matplotlib: imported only by the jobs that draw
+    """A figure of ``registry.FIGURES`` -> PNG, from one store per study it names."""
+    from . import plots, registry  # matplotlib: imported only by the jobs that draw
 
     with logged(log_path, f"plot {name}"):
         datasets = [open_result(p) for p in inputs]
-        kwargs = dict(options)
-        if name == "fig4" and kwargs.get("measured"):
-            kwargs["measured"] = plots.read_measured(kwargs["measured"])
-        else:
-            kwargs.pop("measured", None)
-        fig = plots.FIGURES[name](*datasets, **kwargs)
+        kwargs = {**registry.FIGURES[name].kwargs, **options}
+        if "measured" in kwargs:
+            kwargs["measured"] = plots.read_measured(kwargs["measured"]) if kwargs["measured"] else None
+        fig = registry.FIGURES[name].resolve()(*datasets, **kwargs)
         plots.save(fig, output)
 
 
-def make_table(name: str, input_path: str, csv: str, md: str, log_path: str | None = None) -> None:
-    """Table 1, 2 or 3 -> CSV and Markdown."""
-    from . import comparisons, paper, report
+def make_table(name: str, inputs: Sequence[str], csv: str, md: str, log_path: str | None = None) -> None:
+    """A table of ``registry.TABLES`` (Tables 1-3) -> CSV and Markdown."""
+    from . import registry, report
 
     with logged(log_path, f"table {name}"):
-        ds = open_result(input_path)
-        if name == "table1":
-            df, title = comparisons.table1(ds), "Table 1: parameters as used"
-        elif name == "table2":
-            df = comparisons.table_mass(ds, "m_out", "ax_o", paper.TABLE2, paper.TABLE2_DECREASE)
-            title = "Table 2: PTP and RMS of the outer raceway x acceleration [m s-2]"
-        elif name == "table3":
-            df = comparisons.table_mass(ds, "m_in", "ax_i", paper.TABLE3, paper.TABLE3_DECREASE)
-            title = "Table 3: PTP and RMS of the inner raceway x acceleration [m s-2]"
-        else:
-            raise ValueError(f"unknown table {name!r}: allowed are table1, table2, table3")
-        report.write_table(df, csv, md, title)
+        spec = registry.TABLES[name]
+        df = spec.resolve()(*[open_result(p) for p in inputs], **spec.kwargs)
+        report.write_table(df, csv, md, spec.title)
 
 
 def write_report(inputs: Mapping[str, str], output: str, log_path: str | None = None,

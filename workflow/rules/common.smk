@@ -2,6 +2,7 @@
 from snakemake.utils import validate
 
 import bearstudy.plans as bs
+import bearstudy.registry as registry
 
 
 validate(config, "../schemas/config.schema.yaml")
@@ -12,12 +13,10 @@ except bs.ConfigError as err:
     raise ValueError(f"invalid config: {err}") from None
 
 RESULTS = "results"
-FIGURES = ["fig4", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11", "fig12"]
-TABLES = ["table1", "table2", "table3"]
-#: which study each figure and table is drawn from
-FIGURE_STUDY = {"fig4": "validation", "fig6": "gravity", "fig7": "load_speed", "fig8": "load_speed",
-                "fig9": "load_speed", "fig10": "load_speed", "fig11": "mass_out", "fig12": "mass_in"}
-TABLE_STUDY = {"table1": "validation", "table2": "mass_out", "table3": "mass_in"}
+#: the figures and tables (bearstudy.registry) whose studies this config plans
+FIGURE_SPECS = {k: v for k, v in registry.FIGURES.items() if set(v.studies) <= set(PLAN)}
+TABLE_SPECS = {k: v for k, v in registry.TABLES.items() if set(v.studies) <= set(PLAN)}
+FIGURES, TABLES = list(FIGURE_SPECS), list(TABLE_SPECS)
 
 
 wildcard_constraints:
@@ -56,14 +55,3 @@ def all_outputs():
         + [f"{RESULTS}/report.md"]
         + ABLATION_OUTPUTS  # workflow/rules/ablation.smk
     )
-
-
-FIGURE_OPTIONS = {
-    "fig4": {"window": config["fig_window"], "measured": config.get("measured")},
-    "fig11": {"window": config["fig_window"]},
-    "fig12": {"window": config["fig_window"]},
-}
-
-
-def figure_png(fig):
-    return report(f"{RESULTS}/figures/{fig}.png", caption=f"../report/{fig}.rst", category="Figures")

@@ -1,140 +1,32 @@
-# One rule and one script per figure, so that editing a figure's script re-renders only that
-# figure.  (A loop over the figures would be shorter, but a rule defined in a loop binds its
-# script late: every rule would run the last figure's script.)
+# Every figure of bearstudy.registry.FIGURES by one rule: {fig} picks the entry, whose studies
+# give the inputs (Fig 4 also takes the measured signal) and the config its options.  The rule is
+# not defined in a loop (a rule defined in a loop binds its script late).  params.code is the
+# fingerprint of the figure's drawing code (registry.code_hash: its function and the helpers it
+# reaches), so that editing one figure's code in plots.py re-renders that figure only; editing
+# the script re-renders every figure.
 
 
-rule plot_fig4:
+rule plot_figure:
+    """A figure of the paper (bearstudy.registry.FIGURES) -> results/figures/{fig}.png."""
     input:
-        data=study_store(FIGURE_STUDY["fig4"]),
-        measured=measured_input(),
+        unpack(lambda wildcards: FIGURE_SPECS[wildcards.fig].inputs(config, study_store)),
     output:
-        figure_png("fig4"),
+        report(
+            f"{RESULTS}/figures/{{fig}}.png",
+            caption="../report/figures.rst",
+            category=lambda wildcards: registry.category(wildcards.fig),
+            labels=lambda wildcards: registry.labels(wildcards.fig),
+        ),
+    wildcard_constraints:
+        fig="|".join(FIGURES),
     params:
-        options=FIGURE_OPTIONS.get("fig4", {}),
+        options=lambda wildcards: FIGURE_SPECS[wildcards.fig].config_options(config),
+        code=lambda wildcards: registry.code_hash(wildcards.fig),
     conda:
         "../envs/bearstudy.yaml"
     log:
-        f"{RESULTS}/logs/figures/fig4.log",
+        f"{RESULTS}/logs/figures/{{fig}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/figures/fig4.tsv"
+        f"{RESULTS}/benchmarks/figures/{{fig}}.tsv"
     script:
-        "../scripts/plot_fig4.py"
-
-
-rule plot_fig6:
-    input:
-        data=study_store(FIGURE_STUDY["fig6"]),
-    output:
-        figure_png("fig6"),
-    params:
-        options=FIGURE_OPTIONS.get("fig6", {}),
-    conda:
-        "../envs/bearstudy.yaml"
-    log:
-        f"{RESULTS}/logs/figures/fig6.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/figures/fig6.tsv"
-    script:
-        "../scripts/plot_fig6.py"
-
-
-rule plot_fig7:
-    input:
-        data=study_store(FIGURE_STUDY["fig7"]),
-    output:
-        figure_png("fig7"),
-    params:
-        options=FIGURE_OPTIONS.get("fig7", {}),
-    conda:
-        "../envs/bearstudy.yaml"
-    log:
-        f"{RESULTS}/logs/figures/fig7.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/figures/fig7.tsv"
-    script:
-        "../scripts/plot_fig7.py"
-
-
-rule plot_fig8:
-    input:
-        data=study_store(FIGURE_STUDY["fig8"]),
-    output:
-        figure_png("fig8"),
-    params:
-        options=FIGURE_OPTIONS.get("fig8", {}),
-    conda:
-        "../envs/bearstudy.yaml"
-    log:
-        f"{RESULTS}/logs/figures/fig8.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/figures/fig8.tsv"
-    script:
-        "../scripts/plot_fig8.py"
-
-
-rule plot_fig9:
-    input:
-        data=study_store(FIGURE_STUDY["fig9"]),
-    output:
-        figure_png("fig9"),
-    params:
-        options=FIGURE_OPTIONS.get("fig9", {}),
-    conda:
-        "../envs/bearstudy.yaml"
-    log:
-        f"{RESULTS}/logs/figures/fig9.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/figures/fig9.tsv"
-    script:
-        "../scripts/plot_fig9.py"
-
-
-rule plot_fig10:
-    input:
-        data=study_store(FIGURE_STUDY["fig10"]),
-    output:
-        figure_png("fig10"),
-    params:
-        options=FIGURE_OPTIONS.get("fig10", {}),
-    conda:
-        "../envs/bearstudy.yaml"
-    log:
-        f"{RESULTS}/logs/figures/fig10.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/figures/fig10.tsv"
-    script:
-        "../scripts/plot_fig10.py"
-
-
-rule plot_fig11:
-    input:
-        data=study_store(FIGURE_STUDY["fig11"]),
-    output:
-        figure_png("fig11"),
-    params:
-        options=FIGURE_OPTIONS.get("fig11", {}),
-    conda:
-        "../envs/bearstudy.yaml"
-    log:
-        f"{RESULTS}/logs/figures/fig11.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/figures/fig11.tsv"
-    script:
-        "../scripts/plot_fig11.py"
-
-
-rule plot_fig12:
-    input:
-        data=study_store(FIGURE_STUDY["fig12"]),
-    output:
-        figure_png("fig12"),
-    params:
-        options=FIGURE_OPTIONS.get("fig12", {}),
-    conda:
-        "../envs/bearstudy.yaml"
-    log:
-        f"{RESULTS}/logs/figures/fig12.log",
-    benchmark:
-        f"{RESULTS}/benchmarks/figures/fig12.tsv"
-    script:
-        "../scripts/plot_fig12.py"
+        "../scripts/plot_figure.py"

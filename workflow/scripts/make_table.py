@@ -1,4 +1,4 @@
 from bearstudy.pipeline import make_table
 
-make_table(snakemake.wildcards.table, snakemake.input[0], snakemake.output.csv,  # noqa: F821
+make_table(snakemake.wildcards.table, list(snakemake.input), snakemake.output.csv,  # noqa: F821
            snakemake.output.md, snakemake.log[0])  # noqa: F821

@@ -1,0 +1,8 @@
+import matplotlib
+
+matplotlib.use("Agg")  # the workflow draws to files only; bearstudy.plots chooses no backend
+
+from bearstudy.pipeline import plot_figure  # noqa: E402
+
+plot_figure(snakemake.wildcards.fig, snakemake.input.data, snakemake.output[0],  # noqa: F821
+            snakemake.log[0], **snakemake.params.options)  # noqa: F821
