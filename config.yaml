@@ -130,16 +130,19 @@ ablation:
   description: the validation case under the paper's printed readings, alone, in pairs, reverted
   base: {speed: 3000, load: 20, gravity: 1}
   solver: {duration: 2.5, settle: 0.0, sample_rate: 20000, method: dop853, rtol: 1.0e-7,
-           max_step: 2.0e-6, max_steps: 20000000}
+           max_step: 2.0e-6, max_steps: 12000000}
   window: 0.1
   # rerun the cases near the paper's PTP (or the closest ones) at 10x and 100x tighter tolerance
-  # and with RK4 at a fixed 0.2 us step; and the ode45-like setting (DP5(4), rtol 1e-3, atol
-  # 1e-6 on every group) with its own tighter tolerances
+  # and with RK4 at a fixed 0.2 us step, from the start to 0.5 s past the onset; and the
+  # ode45-like setting (DP5(4), rtol 1e-3, atol 1e-6 on every group) with its own tighter
+  # tolerances.  cover_band: true would run each on past its first window within the band (for a
+  # run-away that crosses the band late, up to the whole 2.5 s: ~3x the cost of the ablation).
   resolution:
     tighter: [10, 100]
     second: {method: rk4, h: 2.0e-7}
     margin: 0.5
     min_duration: 0.5
+    cover_band: false
     closest: 2
     ode45:
       cases: [consistent, paper]

@@ -233,7 +233,7 @@ def test_compare_runs_agrees_within_20_percent_and_one_window_of_onset():
 def test_plan_resolution_runs_onset_plus_margin_at_tighter_tolerances_and_a_second_method():
     cfg = full_config()
     abl = synthetic_ablation({c: [0.3] * 25 for c in A.plan_ablation(cfg).cases})
-    abl["ptp"].loc[{"case": "only_slip"}] = np.r_[[0.3] * 7, [60.0] * 18][None, :] * [[1.0], [0.8]]
+    abl["ptp"].loc[{"case": "only_slip"}] = np.r_[[0.3] * 7, [5.0] * 10, [60.0] * 8][None, :] * [[1.0], [0.8]]
     study = A.plan_resolution(cfg, abl)
     rc = cfg["ablation"]["resolution"]
     groups = {c.coords["group"] for c in study.cases.values()}
@@ -243,7 +243,10 @@ def test_plan_resolution_runs_onset_plus_margin_at_tighter_tolerances_and_a_seco
     base = A.plan_ablation(cfg).cases["only_slip"]
     for case in slip.values():
         assert case.params == base.params
-        assert case.solver["duration"] == pytest.approx(0.7 + rc["margin"])
+        assert case.solver["duration"] == pytest.approx(0.7 + rc["margin"])  # onset 0.7 s
+    cfg["ablation"]["resolution"]["cover_band"] = True  # on past the first window within x2 (1.7 s)
+    covered = A.plan_resolution(cfg, abl).cases["only_slip__second"]
+    assert covered.solver["duration"] == pytest.approx(1.7 + 0.2)
     assert slip["tight10"].solver["rtol"] == pytest.approx(base.solver["rtol"] / 10)
     assert slip["tight100"].solver["atol_scale"] == pytest.approx(0.01)
     assert slip["second"].solver["method"] == "rk4" and slip["second"].solver["h"] == rc["second"]["h"]
@@ -301,3 +304,68 @@ def test_figure_has_both_axes_on_log_scale_with_the_paper_lines(tmp_path):
         assert value in flat
     PA.save(fig, tmp_path / "a.png")
     assert (tmp_path / "a.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# ------------------------------------------------------------------ section 6 rules and rendering
+def test_ablation_table_verdicts_hold_pass_overshoot_diverge_stay_below():
+    abl = synthetic_ablation({"consistent": [0.3] * 8, "holds": [0.3, 3, 90, 100, 110, 95, 100, 100],
+                              "passes": [0.3, 3, 30, 120, 600, 3e3, 1e4, 3e4], "jumps": [0.3, 1e4, 1e4, 1e4,
+                                                                                          1e4, 1e4, 1e4, 1e4],
+                              "dies": [0.3, 3, 30] + [np.nan] * 5})
+    for name in ("collective_pocket", "reverse_spin", "pocket_friction_power", "roller_slip_rate",
+                 "cage_slip_rate"):
+        abl[name] = (("case", "window"), np.ones((abl.sizes["case"], abl.sizes["window"])))
+    abl["diverged"].loc[{"case": "dies"}] = 1
+    abl["failure_time"].loc[{"case": "dies"}] = 0.31
+    t = C.ablation_table(abl).set_index("case")
+    assert t.loc["holds", "verdict"] == "holds the paper's magnitudes"
+    assert t.loc["holds", "windows within x2"] == 6
+    assert t.loc["passes", "verdict"] == "passes through the paper's magnitudes"
+    assert t.loc["jumps", "verdict"] == "overshoots" and t.loc["consistent", "verdict"] == "stays below"
+    assert t.loc["dies", "verdict"] == "diverged" and t.loc["dies", "diverged at [s]"] == pytest.approx(0.31)
+    assert t.loc["holds", "onset [s]"] == pytest.approx(0.2) and t.loc["passes", "PTP x max"] == 3e4
+    res = synthetic_resolution(abl, "holds", {"tight10": [0.3, 3, 90, 100, 110, 95, 100, 100]})
+    rt = C.resolution_table(abl, res)
+    v = C.readings_verdict(t.reset_index(), rt)
+    assert v["reproduced"] == ["holds"] and "reproduces the paper's magnitudes" in v["verdict"]
+    res = synthetic_resolution(abl, "holds", {"tight10": [0.3] * 8})
+    v = C.readings_verdict(t.reset_index(), C.resolution_table(abl, res))
+    assert v["reproduced"] == [] and "no converged reproduction" in v["verdict"]
+    none = t.reset_index()
+    none = none[none["windows within x2"] == 0]
+    assert "No printed reading" in C.readings_verdict(none, None)["verdict"]
+
+
+def test_collective_growth_rate_is_read_off_the_windows():
+    w = np.arange(10) * 0.1
+    abl = synthetic_ablation({"consistent": [0.3] * 10, "grows": [0.3] * 5 + [50.0] * 5})
+    coll = np.vstack([np.full(10, 1e-12), np.minimum(1e-11 * np.exp(31.0 * w), 6.5e-6)])
+    abl["collective_pocket"] = (("case", "window"), coll)
+    abl["reverse_spin"] = (("case", "window"), np.vstack([np.zeros(10), (w >= 0.7) * 30.0]))
+    power = np.vstack([-np.ones(10), np.where(w >= 0.8, 1.0, -1.0)])
+    abl["pocket_friction_power"] = (("case", "window"), power)
+    abl["roller_slip_rate"] = (("case", "window"), np.vstack([np.zeros(10), w * 100]))
+    m = C.mechanism(abl, "grows")
+    assert m["collective growth rate [1/s]"] == pytest.approx(31.0, rel=0.02)
+    assert m["onset [s]"] == pytest.approx(0.5) and m["backward spin from [s]"] == pytest.approx(0.7)
+    assert m["friction feeds energy from [s]"] == pytest.approx(0.8)
+    assert m["roller slip last [%]"] == pytest.approx(90)
+
+
+def test_report_section_renders_without_nan():
+    from bearstudy import report
+
+    abl = synthetic_ablation({"consistent": [0.3] * 10, "only_slip": [0.3] * 3 + [80.0] * 7,
+                              "only_inertia": [0.3] * 10})
+    for name in ("collective_pocket", "reverse_spin", "pocket_friction_power", "roller_slip_rate",
+                 "cage_slip_rate"):
+        abl[name] = (("case", "window"), np.ones((3, 10)))
+    abl = abl.assign_coords(kind=("case", ["baseline", "single", "single"]),
+                            readings=("case", ["none", "slip_speed", "roller_inertia"]))
+    abl.attrs["excluded"] = json.dumps(A.EXCLUDED)
+    res = synthetic_resolution(abl, "only_slip", {"tight10": [0.3] * 3 + [82.0] * 7})
+    text = "\n".join(report._readings({"ablation": abl, "resolution": res}))
+    assert "### 6.3 Resolution check" in text and "converged" in text and "pocket_angle" in text
+    assert "holds the paper's magnitudes" in text and "Eq 1's inertia" in text
+    assert "nan" not in text.replace("n/a", "").lower()
+    assert "No ablation" in report._readings({})[0]

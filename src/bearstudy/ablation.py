@@ -103,7 +103,8 @@ def describe(kind: str, readings: Sequence[str]) -> str:
 
 
 _ABLATION_KEYS = ("description", "base", "solver", "kinds", "window", "resolution")
-_RESOLUTION_KEYS = ("tighter", "second", "margin", "min_duration", "closest", "ode45", "max_steps")
+_RESOLUTION_KEYS = ("tighter", "second", "margin", "min_duration", "closest", "ode45", "max_steps",
+                    "cover_band")
 
 
 def plan_ablation(config: Mapping[str, Any]) -> Study | None:
@@ -180,6 +181,9 @@ def _resolution_config(config: Mapping[str, Any], solver: Mapping[str, Any]) -> 
         raise ConfigError(f"ablation.resolution.closest = {closest!r} is invalid: allowed is an integer >= 1")
     out["closest"] = closest
     out["max_steps"] = cfg.get("max_steps")
+    out["cover_band"] = cfg.get("cover_band", False)
+    if not isinstance(out["cover_band"], bool):
+        raise ConfigError(f"{path}.cover_band = {out['cover_band']!r} is invalid: allowed is true or false")
     if out["ode45"]:
         ode = dict(out["ode45"])
         cases = ode.pop("cases", ["consistent"])
@@ -469,7 +473,8 @@ def plan_resolution(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
     """The resolution runs of a workflow config, given the ablation's aggregate: each selected
     case (``select_for_resolution``) at each ``tighter`` factor of the ablation's setting and with
     the ``second`` method; and the ``ode45`` setting on its cases, with its own ``tighter``
-    factors.  Each run lasts max(onset + margin, min_duration), at most the ablation's run."""
+    factors.  Each run lasts max(onset + margin, min_duration) (with ``cover_band``, also past
+    the first window within the band by a window), at most the ablation's run."""
     ab = plan_ablation(config)
     if ab is None:
         raise ConfigError("ablation is missing: the resolution check needs the ablation block")
@@ -490,9 +495,15 @@ def plan_resolution(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
         study.cases[name] = Case(RESOLUTION, name, coords, case.params, solver, True,
                                  f"{case.description}; {setting_name}")
 
+    first = reach(abl).first_inside
+    width = float(abl.attrs["window_length"])
     for base_case, why in select_for_resolution(abl, rc["closest"]).items():
+        # long enough for the claim: past the onset by the margin (with cover_band, past the
+        # first window within the band by one more window); never longer than the ablation's run
         t = float(t_on.sel(case=base_case))
-        duration = max((t if math.isfinite(t) else 0.0) + rc["margin"], rc["min_duration"])
+        t_in = float(first.sel(case=base_case)) if rc["cover_band"] else math.nan
+        duration = max((t if math.isfinite(t) else 0.0) + rc["margin"], rc["min_duration"],
+                       (t_in + 2 * width) if math.isfinite(t_in) else 0.0)
         duration = min(duration, settings.duration)
         base = {**abl_solver, "duration": duration, "settle": 0.0}
         for f in rc["tighter"]:

@@ -311,3 +311,145 @@ def failures(studies: Mapping[str, xr.Dataset]) -> pd.DataFrame:
             for name, ds in studies.items()
             for case, msg in json.loads(ds.attrs.get("failures", "{}")).items()]
     return pd.DataFrame(rows, columns=["study", "case", "failure"])
+
+
+# ---------------------------------------------------------------------------- section 6: readings
+#: A windowed PTP within the band in at least this many consecutive windows is a regime that
+#: holds; fewer: the run passes through the paper's magnitudes.
+HOLD_WINDOWS = 3
+
+
+def _runs_of(mask: np.ndarray) -> int:
+    """The longest run of consecutive True values."""
+    best = cur = 0
+    for m in mask:
+        cur = cur + 1 if m else 0
+        best = max(best, cur)
+    return best
+
+
+def ablation_table(abl: xr.Dataset) -> pd.DataFrame:
+    """Section 6: each ablation case, its windowed PTP (first window, median, largest and when),
+    its approach to the paper's Sect 3 PTP (ablation.reach), its onset (ablation.onset), the
+    slips, backward spin and pocket friction power at the end, and its verdict: 'holds the
+    paper's magnitudes' (within the band in >= HOLD_WINDOWS consecutive windows), 'passes
+    through them', 'diverged', 'overshoots' or 'stays below'."""
+    from . import ablation as A
+
+    rc = A.reach(abl)
+    t_on = A.onset(abl.ptp, abl.ptp.sel(case="consistent"))
+    sim = paper.VALIDATION_PTP["simulated"]
+    rows = []
+    for case in abl.case.values:
+        run = abl.sel(case=case)
+        px, py = run.ptp.sel(signal="ax_o"), run.ptp.sel(signal="ay_o")
+        finite = px.notnull() & py.notnull()
+        last = int(np.flatnonzero(finite.values)[-1]) if finite.any() else None
+        inside = rc.inside.sel(case=case).values
+        longest = _runs_of(inside)
+        diverged = bool(int(run.diverged))
+        mx = float(px.max()) if finite.any() else math.nan
+        if longest >= HOLD_WINDOWS:
+            verdict = "holds the paper's magnitudes"
+        elif longest:
+            verdict = "passes through the paper's magnitudes"
+        elif diverged:
+            verdict = "diverged"
+        elif mx > GAP_FACTOR * sim["x"]:
+            verdict = "overshoots"
+        else:
+            verdict = "stays below"
+
+        def pick(v: xr.DataArray, last: int | None = last) -> float:
+            return float(v.isel(window=last)) if last is not None else math.nan
+
+        rows.append({
+            "case": str(case), "kind": str(run["kind"].values) if "kind" in run.coords else "",
+            "readings": str(run["readings"].values) if "readings" in run.coords else "",
+            "PTP x first": float(px.isel(window=0)), "PTP x median": float(px.median()),
+            "PTP x max": mx, "PTP y max": float(py.max()) if finite.any() else math.nan,
+            "max at [s]": float(px.idxmax()) if finite.any() else math.nan,
+            "PTP x last": pick(px), "PTP y last": pick(py),
+            "windows within x2": int(inside.sum()), "longest run within x2": longest,
+            "first within x2 [s]": float(rc.first_inside.sel(case=case)),
+            "closest (x from the paper)": GAP_FACTOR ** float(rc.closest.sel(case=case)),
+            "onset [s]": float(t_on.sel(case=case)),
+            "diverged at [s]": float(run.failure_time) if diverged else math.nan,
+            "roller slip last [%]": pick(run.roller_slip_rate),
+            "cage slip last [%]": pick(run.cage_slip_rate),
+            "backward spin max [%]": float(run.reverse_spin.max()),
+            "pocket friction power max [W]": float(run.pocket_friction_power.max()),
+            "verdict": verdict})
+    return pd.DataFrame(rows)
+
+
+def resolution_table(abl: xr.Dataset, res: xr.Dataset) -> pd.DataFrame:
+    """Section 6: the resolution check, one row per (group, run): ablation.resolution_verdicts."""
+    from . import ablation as A
+
+    return pd.DataFrame(A.resolution_verdicts(abl, res))
+
+
+def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
+    """What grows in one ablation case: the collective pocket PTP (roller-mean pocket angle) in
+    the first window and at its largest; its growth rate, the log slope over the windows before
+    the one where it first exceeds half its largest (1/s); the onset
+    (ablation.onset); the first window where over 1 % of the roller samples spin backwards and
+    where the pocket friction feeds energy in; the roller slip in the last finite window."""
+    from . import ablation as A
+
+    run = abl.sel(case=case)
+    t_on = float(A.onset(abl.ptp, abl.ptp.sel(case="consistent")).sel(case=case))
+    c = run.collective_pocket.values
+    w = abl.window.values
+    growth, sat = math.nan, math.nan
+    if np.isfinite(c).any() and np.nanmax(c) > 0:
+        k = int(np.flatnonzero(c > 0.5 * np.nanmax(c))[0])
+        sat = float(w[k])
+        seg = slice(0, k if k >= 2 else k + 1)  # the exponential part, before it levels off
+        ok = np.isfinite(c[seg]) & (c[seg] > 0)
+        if ok.sum() >= 2:
+            growth = float(np.polyfit(w[seg][ok], np.log(c[seg][ok]), 1)[0])
+
+    def first(mask: xr.DataArray) -> float:
+        return float(abl.window.where(mask).min()) if bool(mask.any()) else math.nan
+
+    slip = run.roller_slip_rate.dropna("window")
+    return {"onset [s]": t_on, "collective pocket first [rad]": float(c[0]),
+            "collective pocket max [rad]": float(np.nanmax(c)) if np.isfinite(c).any() else math.nan,
+            "collective growth rate [1/s]": growth, "half of its largest at [s]": sat,
+            "backward spin from [s]": first(run.reverse_spin > 1.0),
+            "friction feeds energy from [s]": first(run.pocket_friction_power > 0),
+            "roller slip last [%]": float(slip.isel(window=-1)) if slip.size else math.nan}
+
+
+def readings_verdict(abl_table: pd.DataFrame, res_table: pd.DataFrame | None) -> dict[str, object]:
+    """Section 6's one-line verdict from the ablation and resolution tables, by fixed rules: a
+    reading reproduces the paper's magnitudes when its case holds them (HOLD_WINDOWS) and its
+    resolution group is 'converged'; it reaches them in passing when it passes through them;
+    the ode45-like setting's level is a solver artefact when its group is 'solver-dependent'."""
+    from . import ablation as A
+
+    groups = ({} if res_table is None or res_table.empty
+              else res_table.groupby("group")["verdict"].first().to_dict())
+    reached = abl_table[abl_table["windows within x2"] > 0]
+    held = abl_table[abl_table["verdict"] == "holds the paper's magnitudes"]
+    reproduced = [c for c in held["case"] if groups.get(c) == A.CONVERGED]
+    converged_pass = [c for c in reached["case"] if groups.get(c) == A.CONVERGED and c not in reproduced]
+    ode = {g.split("__")[0]: v for g, v in groups.items() if g.endswith("__ode45")}
+    if reproduced:
+        line = (f"{', '.join(reproduced)} reproduces the paper's magnitudes as a converged regime "
+                "(resolution check passed).")
+    elif converged_pass:
+        line = (f"{', '.join(converged_pass)} passes through the paper's magnitudes in a converged "
+                "run-away (resolution check passed), but holds them in no regime: the paper's PTP is "
+                "a snapshot of a growing response, not a steady state of any printed reading.")
+    elif len(reached):
+        line = (f"{', '.join(reached['case'])} reaches the paper's magnitudes only at settings that "
+                "do not agree (solver-dependent, or no resolution result): no converged reproduction.")
+    else:
+        line = "No printed reading, alone, in pairs or reverted, reaches the paper's magnitudes."
+    if ode and any(v == A.SOLVER_DEPENDENT for v in ode.values()):
+        line += " The ode45-like DP5(4) setting's level depends on its tolerance (solver-dependent)."
+    return {"reproduced": reproduced, "passes (converged)": converged_pass,
+            "reached": list(reached["case"]), "ode45": ode, "verdict": line}

@@ -3,6 +3,7 @@ only.  Every number, rule and verdict comes from ``comparisons`` as a DataFrame.
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Mapping
 
@@ -159,6 +160,138 @@ def _magnitudes(val: xr.Dataset, causes: xr.Dataset | None) -> list[str]:
     return out
 
 
+def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
+    """Section 6.1-6.4: the ablation of the printed readings and its resolution check."""
+    from . import ablation as A
+
+    abl, res = studies.get(A.ABLATION), studies.get(A.RESOLUTION)
+    if abl is None:
+        return ["No ablation of the printed readings was run (the config has no `ablation` block).\n"]
+    table = C.ablation_table(abl)
+    rtab = C.resolution_table(abl, res) if res is not None and res.sizes.get("case") else None
+    verdict = C.readings_verdict(table, rtab)
+    sim = paper.VALIDATION_PTP["simulated"]
+    setting = json.loads(str(abl.setting.values[0]))
+    width = float(abl.attrs["window_length"])
+    out = [f"**Verdict.** {verdict['verdict']}\n"]
+    out.append("### 6.1 The ablation: each printed reading alone, in pairs, and reverted\n")
+    excluded = json.loads(abl.attrs.get("excluded", "{}"))
+    out.append(
+        f"The validation case (3000 r/min, 20 N, 1 g) with each printed reading alone on the consistent "
+        f"model, every pair of them, and the paper variant with each reverted: {abl.sizes['case']} runs of "
+        f"{fmt(float(abl.sim_duration.max()))} s, {setting.get('method', '?')} at rtol "
+        f"{setting.get('rtol', '?')} with steps of at most "
+        f"{fmt(setting.get('max_step', np.nan))} s (it resolves "
+        "the 124.6 kHz collective pocket mode and the 96-153 kHz contact modes, which the "
+        "default step damps: "
+        "docs/model.md), PTP/RMS/kurtosis of ax_o and ay_o in "
+        f"{width:g} s windows (`results/ablation.zarr`, figure `ablation_ptp.png`). Left out: "
+        + "; ".join(f"`{k}` ({v})" for k, v in excluded.items()) + ".\n")
+    out.append(
+        f"Rules (fixed in `bearstudy.ablation` and `bearstudy.comparisons`): a window is *within the band* "
+        f"when its PTP is within x{A.REACH_FACTOR:g} of the paper's simulated {sim['x']} (x) and "
+        f"{sim['y']} (y) "
+        f"both; a case *holds* the paper's magnitudes when it is within the band in >= {C.HOLD_WINDOWS} "
+        "consecutive windows, and *passes through* them with fewer; the *onset* is the first "
+        "window whose PTP "
+        f"exceeds {A.ONSET_RISE:g}x the consistent model's median windowed PTP (x or y).\n")
+    shown = pd.DataFrame({
+        "case": table["case"], "printed readings": table["readings"],
+        "PTP x first / median / max [m s-2]": [f"{fmt(a, 3)} / {fmt(b, 3)} / {fmt(c, 3)}" for a, b, c in
+                                                zip(table["PTP x first"], table["PTP x median"],
+                                                    table["PTP x max"], strict=True)],
+        "PTP y max": table["PTP y max"].map(lambda x: fmt(x, 3)),
+        "max at [s]": table["max at [s]"].map(lambda x: fmt(x, 3)),
+        "windows within x2": table["windows within x2"],
+        "onset [s]": table["onset [s]"].map(lambda x: fmt(x, 3)),
+        "roller slip at end [%]": table["roller slip last [%]"].map(lambda x: fmt(x, 3)),
+        "backward spin max [%]": table["backward spin max [%]"].map(lambda x: fmt(x, 3)),
+        "verdict": [v if not np.isfinite(t) else f"{v}; diverged at t = {fmt(t, 4)} s"
+                    for v, t in zip(table["verdict"], table["diverged at [s]"], strict=True)]})
+    out.append(md_table(shown) + "\n")
+    if {"consistent", "only_inertia"} <= set(map(str, abl.case.values)):
+        slips = {c: (float(abl.roller_slip_rate.sel(case=c).median()),
+                     float(abl.cage_slip_rate.sel(case=c).median()))
+                 for c in ("consistent", "only_inertia")}
+        out.append(
+            "- Eq 1's inertia (docs/model.md (e)), median over the windows: roller slip "
+            f"{fmt(slips['consistent'][0], 3)} % and cage slip {fmt(slips['consistent'][1], 3)} "
+            "% with the solid "
+            f"cylinder (m r_r^2/2), {fmt(slips['only_inertia'][0], 3)} % and "
+            f"{fmt(slips['only_inertia'][1], 3)} % "
+            "with the paper's m r_r^2.\n")
+    grown = table[np.isfinite(table["onset [s]"])]
+    out.append("### 6.2 Mechanism: what grows\n")
+    if grown.empty:
+        out.append("No case rises 10x above the consistent model's level.\n")
+    for case in grown["case"]:
+        m = C.mechanism(abl, case)
+        out.append(
+            f"- `{case}`: the collective pocket coordinate (the rollers' mean angle from their "
+            "pockets) has a PTP "
+            f"of {fmt(m['collective pocket first [rad]'], 3)} rad in the first window and grows at "
+            f"{fmt(m['collective growth rate [1/s]'], 3)}/s to half of its largest "
+            f"({fmt(m['collective pocket max [rad]'], 3)} rad) by t = "
+            f"{fmt(m['half of its largest at [s]'], 3)} s; "
+            f"the PTP passes 10x the consistent level at t = {fmt(m['onset [s]'], 3)} s; rollers "
+            "spin backwards "
+            f"(> 1 % of samples) from t = {fmt(m['backward spin from [s]'], 3)} s, and the fixed-sign pocket "
+            "friction of Eqs 1, 7, 10 feeds energy in from t = "
+            f"{fmt(m['friction feeds energy from [s]'], 3)} s; "
+            f"roller slip {fmt(m['roller slip last [%]'], 3)} % in the last window.")
+    out.append("")
+    out.append("### 6.3 Resolution check: is it a converged solution?\n")
+    out.append(
+        "Every case within the band (or, if none is, the closest) is run again at 10x and 100x tighter "
+        "tolerance (`SolverSettings.tighter`) and with a second method; the ode45-like setting (DP5(4), rtol "
+        "1e-3, atol 1e-6 on every group) is run with its own tighter tolerances beside the "
+        "resolved run. A run "
+        f"agrees with its group's first run when the onsets are both absent or differ by at most "
+        f"max({A.AGREE:.0%}, one window), and the median windowed PTP and RMS after the onset (x and y) "
+        f"differ by at most {A.AGREE:.0%}; a group is *converged* when every run agrees, "
+        "*solver-dependent* when "
+        "one does not, *no result* when a run diverged.\n")
+    if rtab is None:
+        out.append("No resolution run.\n")
+    else:
+        rshown = pd.DataFrame({
+            "group": rtab["group"], "run": rtab["setting"], "method": rtab["method"],
+            "onset [s]": rtab["onset [s]"].map(lambda x: fmt(x, 3)),
+            "PTP x / y after onset": [f"{fmt(a, 3)} / {fmt(b, 3)}" for a, b in
+                                      zip(rtab["PTP x after onset"], rtab["PTP y after onset"], strict=True)],
+            "RMS x after onset": rtab["RMS x after onset"].map(lambda x: fmt(x, 3)),
+            "dPTP / dRMS": [f"{fmt(100 * a, 3)} % / {fmt(100 * b, 3)} %" for a, b in
+                            zip(rtab["dPTP"], rtab["dRMS"], strict=True)],
+            "agrees": rtab["agrees"].map({True: "yes", False: "**no**"}),
+            "compared to [s]": rtab["compared up to [s]"].map(lambda x: fmt(x, 3)),
+            "wall per simulated s": rtab["wall per simulated s"].map(lambda x: fmt(x, 3)),
+            "verdict": rtab["verdict"]})
+        out.append(md_table(rshown) + "\n")
+    out.append("### 6.4 What it implies for Tables 2-3 and Sect 4.1\n")
+    if rtab is not None:
+        runs = rtab[~rtab["group"].str.endswith("__ode45")]
+        if not runs.empty:
+            cost = runs.groupby(["method", "setting"], sort=False)["wall per simulated s"].mean()
+            (method, run), value = cost.idxmin(), cost.min()
+            out.append(f"- Cheapest resolving run: {run} ({method}), {fmt(value, 3)} s of wall "
+                       "time per simulated "
+                       "second on this machine (the runs of a group differ in step size and cost; the table "
+                       "gives each).\n")
+    if verdict["reproduced"]:
+        out.append(f"{', '.join(verdict['reproduced'])} holds the paper's magnitudes as a converged regime: "
+                   "Tables 2-3 and the gravity grid should be rerun under it (not run in this version).\n")
+    else:
+        out.append(
+            "No printed reading holds the paper's magnitudes as a converged regime, so Tables 2-3 and the "
+            "gravity grid were not rerun under one.\n")
+        if verdict["reached"]:
+            out.append(
+                "A response that passes through the paper's PTP while it grows gives whatever PTP the "
+                "moment of reading gives, so it cannot give Tables 2-3's PTP x mass of about 665 N at every "
+                "mass, nor Sect 4.1's changes of at most 24 %, except by chance.\n")
+    return out
+
+
 def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, float] | None = None) -> str:
     """The paper-vs-ours report as Markdown."""
     val, grav, ls = studies["validation"], studies["gravity"], studies["load_speed"]
@@ -205,7 +338,9 @@ def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, f
     concl["verdict"] = concl["verdict"].replace(C.UNDETERMINED, "undetermined (runs diverged)")
     w(md_table(concl) + "\n")
 
-    w("## 6. Magnitudes: the gap to the paper and what might explain it\n")
+    w("## 6. Magnitudes: which printed reading produces the paper's numbers\n")
+    out += _readings(studies)
+    w("### 6.5 The gap at the default settings, and single changes that might explain it\n")
     out += _magnitudes(val, studies.get("causes"))
 
     w("## 7. Runs that diverged\n")

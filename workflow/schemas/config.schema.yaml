@@ -88,6 +88,7 @@ properties:
           min_duration: {type: number, description: "shortest resolution run [s]"}
           closest: {type: integer, minimum: 1, description: "cases checked when none is within x2 of the paper"}
           max_steps: {type: integer, description: "step budget of the resolution runs"}
+          cover_band: {type: boolean, description: "run past the first window within x2 of the paper too"}
           ode45: {type: object, description: "the ode45-like setting and its cases (cases: ablation case names)"}
   measured:
     description: >
