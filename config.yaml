@@ -49,6 +49,35 @@ studies:
     description: Sect 4.3, Table 3, Fig 12.
     base: {speed: 3000, load: 20, gravity: 1}
     grid: {m_in: [5, 10, 15]}
+  # Beyond the paper (README, "Clearance and load zone"; bearstudy.engineering): the engineering
+  # bearing (variant 'engineering': clearance, contact and pocket damping, ring weight, constant
+  # load; docs/model.md) under each ISO 5753-1 clearance group, from a light load (the shaft's own
+  # 71 N weight comes on top) to 1000 N, at three speeds.  60 runs of ~4.5 s each on one core.
+  clearance:
+    description: >
+      Issue 9: clearance groups x loads x speeds; the load zone against Harris' rigid-ring
+      solution, and the slip against load and speed.  Loads spaced by ~x3 (the zone and the slip
+      respond to load ratios); speeds a third of, equal to and twice the paper's 3000 r/min.
+    grid:
+      clearance: [C2, CN, C3, C4]
+      load: [10, 30, 100, 300, 1000]
+      speed: [1000, 3000, 6000]
+  # Local defects (README, "Local defects"): 200 N and 3000 r/min give a load zone under the outer
+  # defect (defect_angle -pi/2, the bottom).  The depth, 0.2 mm, exceeds every width's curvature
+  # limit (2 mm on the inner race: 0.19 mm), so the roller reaches the curvature limit in every
+  # defect and its size is set by the width alone.  0.6 s with 0.1 s discarded: the 0.5 s window
+  # resolves 2 Hz, and BPFO (267 Hz) and 2 BSF (273 Hz) lie 5.5 Hz apart.  50 kHz keeps the
+  # impacts' resonances (spectral kurtosis picks bands up to 25 kHz).  12 runs, 5-12 s each.
+  defects:
+    description: >
+      Issue 10: no defect, outer, inner and roller defects (roller 1) in three widths; envelope
+      lines against the kinematic and effective BPFO, BPFI and 2 BSF.  A labelled synthetic fault
+      data set (README: one line loads it).
+    base: {speed: 3000, load: 200, defect_depth: 2.0e-4}
+    solver: {duration: 0.6, settle: 0.1, sample_rate: 50000}
+    grid:
+      defect: [none, outer, inner, roller]
+      defect_width: [5.0e-4, 1.0e-3, 2.0e-3]
 
 # The validation case under single changes, to test what could explain a gap between our
 # magnitudes and the paper's (report section 6).  None of them is a fit to the paper.

@@ -25,6 +25,12 @@ studies:
   mass_in:
     base: {speed: 3000, load: 20, gravity: 1}
     grid: {m_in: [5, 15]}
+  clearance:
+    grid: {clearance: [C2, C4], load: [30, 300], speed: [3000]}
+  defects:
+    base: {speed: 3000, load: 200, defect_depth: 2.0e-4}
+    solver: {duration: 0.06, settle: 0.01, sample_rate: 50000}
+    grid: {defect: [none, outer], defect_width: [1.0e-3]}
 causes:
   - name: reference
     description: the validation case

@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 from reference import Reference
 from scipy.integrate import quad, solve_ivp
-from scipy.optimize import brentq
 
-from bearstudy import Params, SolverSettings
+from bearstudy import Params, SolverSettings, theory
 from bearstudy import kernels as K
 from bearstudy import laws as L
 from bearstudy.equilibrium import _solve_displacements as solve_displacements
@@ -49,22 +48,13 @@ def test_load_zone_with_clearance_matches_harris(group, F_r):
     y = solve_displacements(P.replace(speed=0.0, load_mode="constant"), y)
     Pi = forces_at(P, y)[0]
     psi = 2 * np.pi * np.arange(Z) / Z + offset + np.pi / 2  # angle from the load line (-y)
-    Kn = (P.k_i ** -0.9 + P.k_o ** -0.9) ** (-10 / 9)
-
-    def J_r(eps):
-        inner = 1 - (1 - np.cos(psi)) / (2 * eps)
-        return np.sum(np.clip(inner, 0, None) ** N * np.cos(psi)) / Z
-
-    def total(delta_r):  # Harris: F_r = Z Q_max J_r with Q_max = K_n (delta_r - P_d/2)^n
-        eps = 0.5 * (1 - P.clearance / (2 * delta_r))
-        return Z * Kn * (delta_r - P.clearance / 2) ** N * J_r(eps) - F_r
-
-    delta_r = brentq(total, P.clearance / 2 * (1 + 1e-12), P.clearance / 2 + 1e-4, xtol=1e-16)
-    eps = 0.5 * (1 - P.clearance / (2 * delta_r))
-    q_max = Kn * (delta_r - P.clearance / 2) ** N
-    Q = q_max * np.clip(1 - (1 - np.cos(psi)) / (2 * eps), 0, None) ** N
+    # Harris: F_r = Z Q_max J_r with Q_max = K_n (delta_r - P_d/2)^n, solved in bearstudy.theory
+    zone = theory.harris_load_zone(F_r, P.clearance, Z, theory.contact_constant(P.k_i, P.k_o), N, psi)
+    delta_r, eps = zone.delta_r, zone.eps
+    Q = zone.load(psi)
     np.testing.assert_allclose(Pi, Q, rtol=1e-3, atol=1e-3 * Q.max())
     psi_l = math.acos(P.clearance / (2 * delta_r))
+    assert zone.psi_l == pytest.approx(psi_l)
     wrapped = np.abs((psi + np.pi) % (2 * np.pi) - np.pi)
     assert np.all(Pi[wrapped < psi_l - 1e-9] > 0) and np.all(Pi[wrapped > psi_l + 1e-9] < 1e-9 * F_r)
     assert 0 < eps < 0.5  # a partial load zone: less than half the rollers loaded

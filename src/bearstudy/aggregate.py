@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from .engineering import EXTRAS
 from .io import open_result
 from .params import FIELDS
 from .plans import Study
@@ -56,6 +57,8 @@ def aggregate(study: Study, paths: Mapping[str, str]) -> xr.Dataset:
             failures[name] = ds.attrs.get("failure", "")
         param_attrs[name] = {k: v for k, v in ds.attrs.items()
                              if k.startswith(("param_", "solver_", "frequency_"))}
+        if study.name in EXTRAS:  # what a study beyond the paper adds per run (bearstudy.engineering)
+            part = part.merge(EXTRAS[study.name](ds))
         part.attrs = {}
         parts.append(part.expand_dims({d: [case.coords[d]] for d in study.dims}))
     out = xr.combine_by_coords(parts, combine_attrs="drop_conflicts")  # keeps units, long_name
@@ -64,6 +67,11 @@ def aggregate(study: Study, paths: Mapping[str, str]) -> xr.Dataset:
     out = out.transpose(*study.dims, ...)
     for d in study.dims:
         out[d].attrs.update(_coord_attrs(d))
+        named = FIELDS[d].named if d in FIELDS else None
+        if named:  # the named values by name beside the numbers (clearance 3.25e-5 m: 'CN')
+            names = {v: k for k, v in named.items()}
+            labels = np.array([names.get(float(v), "") for v in out[d].values], dtype=object)
+            out = out.assign_coords({f"{d}_group": (d, labels, {"long_name": f"{d} by name"})})
     common = dict(param_attrs[next(iter(study.cases))])
     for attrs in param_attrs.values():
         common = {k: v for k, v in common.items() if k in attrs and attrs[k] == v}

@@ -68,6 +68,9 @@ def build_dataset(params: Params, settings: SolverSettings, times: np.ndarray,
     data["displacement"] = _var(states[:, L["d"]], R, "m", "roller radial displacement d_j")
     data["pocket_angle"] = _var(states[:, L["w"]] - states[:, [L["phi_c"]]], R, "rad",
                                 "roller angle from its cage pocket centre")
+    base = 2.0 * np.pi * np.arange(Z) / Z  # Eq 5: as the model uses it (integrated or as printed)
+    w = data["orbit_speed"].values * times[:, None] if params.beta == "paper" else states[:, L["w"]]
+    data["roller_angle"] = _var(base + w, R, "rad", "roller angle beta_j from the x axis, Eq 5")
     names = [("P_i", "inner race contact force"), ("P_o", "outer race contact force"),
              ("F_i", "inner race traction force"), ("F_o", "outer race traction force")]
     for k, (name, long_name) in enumerate(names):

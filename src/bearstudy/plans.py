@@ -23,6 +23,8 @@ from .studies import CAUSES, STUDIES, study_dims
 
 #: The variants a config runs when it names none.
 DEFAULT_VARIANTS = ("consistent", "paper")
+#: Our own models: a solver fault there fails its job (a paper-as-printed fault is a result).
+OWN_VARIANTS = ("consistent", "engineering")
 
 
 class ConfigError(ParameterError):
@@ -136,20 +138,34 @@ def _check_grid(path: str, grid: dict[str, Any], required: tuple[str, ...]) -> d
     return out
 
 
+def _check_variants(path: str, variants: Any) -> list[str]:
+    if not isinstance(variants, list) or not variants:
+        raise ConfigError(f"{path} = {variants!r} is invalid: allowed is a non-empty list of "
+                          + ", ".join(repr(v) for v in VARIANTS))
+    for i, v in enumerate(variants):
+        if v not in VARIANTS:
+            raise ConfigError(f"{path}[{i}] = {v!r} is invalid: allowed is one of "
+                              + ", ".join(repr(v) for v in VARIANTS))
+    if len(set(variants)) != len(variants):
+        raise ConfigError(f"{path} = {variants!r} is invalid: the values must be unique")
+    return variants
+
+
+def point_label(key: str, value: Any) -> str:
+    """A grid value in a case name: a named value by its name (clearance 3.25e-5 -> 'CN'), else
+    :func:`value_label`."""
+    named = (P.FIELDS[key].named or {}) if key in P.FIELDS else {}
+    for label, v in named.items():
+        if not isinstance(value, str) and float(value) == v:
+            return label
+    return value_label(value)
+
+
 def plan(config: Mapping[str, Any]) -> dict[str, Study]:
     """Every study and case of a workflow config, each fully checked: a bad config raises
     ConfigError naming the key before anything runs."""
     config = dict(config)
-    variants = config.get("variants", list(DEFAULT_VARIANTS))
-    if not isinstance(variants, list) or not variants:
-        raise ConfigError(f"variants = {variants!r} is invalid: allowed is a non-empty list of "
-                          + ", ".join(repr(v) for v in VARIANTS))
-    for i, v in enumerate(variants):
-        if v not in VARIANTS:
-            raise ConfigError(f"variants[{i}] = {v!r} is invalid: allowed is one of "
-                              + ", ".join(repr(v) for v in VARIANTS))
-    if len(set(variants)) != len(variants):
-        raise ConfigError(f"variants = {variants!r} is invalid: the values must be unique")
+    variants = _check_variants("variants", config.get("variants", list(DEFAULT_VARIANTS)))
     common_params = _check_mapping("params", config.get("params"))
     if "variant" in common_params:
         raise ConfigError("params.variant is invalid here: list the variants under 'variants'")
@@ -164,12 +180,18 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
     for name, kind in STUDIES.items():
         required = kind.dims
         if name not in studies_cfg:
-            raise ConfigError(f"studies.{name} is missing: the paper's studies are {', '.join(STUDIES)}")
+            if kind.optional:  # beyond the paper: absent, not run
+                continue
+            raise ConfigError(f"studies.{name} is missing: the paper's studies are "
+                              + ", ".join(k for k, v in STUDIES.items() if not v.optional))
         scfg = _check_mapping(f"studies.{name}", studies_cfg[name])
         for key in scfg:
-            if key not in ("base", "grid", "solver", "description"):
+            if key not in ("base", "grid", "solver", "description", "variants"):
                 raise ConfigError(f"studies.{name}.{key} is unknown: allowed are base, grid, solver, "
-                                  "description")
+                                  "description, variants")
+        own = scfg.get("variants")  # None (the schema's default): the study's own, else the config's
+        study_variants = _check_variants(f"studies.{name}.variants",
+                                         list(kind.variants or variants) if own is None else own)
         base = {**common_params, **_check_mapping(f"studies.{name}.base", scfg.get("base"))}
         solver = {**common_solver, **_check_mapping(f"studies.{name}.solver", scfg.get("solver"))}
         _check_solver(f"studies.{name}.solver", solver)
@@ -178,13 +200,13 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
         study = Study(name, study_dims(name))
         points = [dict(zip(required, combo, strict=True))
                   for combo in itertools.product(*(grid[d] for d in required))]
-        for variant in variants:
+        for variant in study_variants:
             for point in points:
                 values = {**base, **point, "variant": variant}
                 _check_params(f"studies.{name}", values)
-                label = "_".join(f"{k}{value_label(v)}" for k, v in point.items()) or "base"
+                label = "_".join(f"{k}{point_label(k, v)}" for k, v in point.items()) or "base"
                 case = Case(name, f"{variant}_{label}", {"variant": variant, **point}, values, solver,
-                            tolerate_divergence=(variant != "consistent"))
+                            tolerate_divergence=variant not in OWN_VARIANTS)
                 study.cases[case.name] = case
         studies[name] = study
     studies[CAUSES] = _plan_causes(config, common_params, common_solver, studies_cfg["validation"])

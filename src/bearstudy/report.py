@@ -12,7 +12,7 @@ import pandas as pd
 import xarray as xr
 
 from . import comparisons as C
-from . import paper
+from . import paper, report_engineering
 from .comparisons import fmt
 from .io import atomic_path
 from .studies import variants_of
@@ -350,4 +350,5 @@ def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, f
     if fails.empty:
         w("None: every run finished.")
     w("")
+    out += report_engineering.sections(studies, 8)  # the studies beyond the paper, where run
     return "\n".join(out)

@@ -13,15 +13,27 @@ from typing import Any, NamedTuple
 class StudyKind(NamedTuple):
     dims: tuple[str, ...]  # the grid dimensions each config must give (after 'variant')
     description: str  # where in the paper
+    #: a study beyond the paper: planned only when the config has it (absent: not run)
+    optional: bool = False
+    #: the variants it runs when its config names none (None: the config's ``variants``)
+    variants: tuple[str, ...] | None = None
 
 
-#: The paper's studies and the grid dimensions each must have (Sects 3, 4.1, 4.2, 4.3).
+#: The paper's studies and the grid dimensions each must have (Sects 3, 4.1, 4.2, 4.3), then the
+#: optional studies beyond the paper (issues 9 and 10).
 STUDIES: dict[str, StudyKind] = {
     "validation": StudyKind((), "Sect 3, Fig 4: 3000 r/min, 20 N, 1 g"),
     "gravity": StudyKind(("gravity",), "Sect 4.1, Fig 6: grid over gravity"),
     "load_speed": StudyKind(("load", "speed"), "Sect 4.2, Figs 7-10: grid over load and speed"),
     "mass_out": StudyKind(("m_out",), "Sect 4.3, Table 2, Fig 11: grid over m_out"),
     "mass_in": StudyKind(("m_in",), "Sect 4.3, Table 3, Fig 12: grid over m_in"),
+    # beyond the paper: the engineering bearing (docs/model.md; bearstudy.engineering)
+    "clearance": StudyKind(("clearance", "load", "speed"),
+                           "issue 9: ISO clearance groups x load x speed, engineering bearing; load zone "
+                           "against Harris, slip trends", optional=True, variants=("engineering",)),
+    "defects": StudyKind(("defect", "defect_width"),
+                         "issue 10: local defects (outer, inner, roller) x size, engineering bearing; "
+                         "envelope lines against BPFO/BPFI/2BSF", optional=True, variants=("engineering",)),
 }
 #: The validation case under named changes: what might explain a gap to the paper.
 CAUSES = "causes"

@@ -44,7 +44,8 @@ properties:
     description: >
       The paper's studies (bearstudy.studies.STUDIES: validation, gravity, load_speed, mass_out,
       mass_in), each with a base point, a grid and optional solver overrides; the planner checks
-      that every study is given and that its grid has the study's dimensions.
+      that every study is given and that its grid has the study's dimensions.  The studies beyond
+      the paper (clearance, defects: the engineering bearing) run only when given.
     type: object
     additionalProperties: {$ref: "#/$defs/study"}
   causes:
@@ -109,6 +110,8 @@ $defs:
     properties:
       description: {type: string, default: "", description: "why this grid"}
       base: {type: object, default: {}, description: "parameter values for every case of the study"}
-      grid: {type: object, default: {}, description: "parameter -> list of values (finite, unique)",
-             additionalProperties: {type: array, minItems: 1, uniqueItems: true, items: {type: number}}}
+      grid: {type: object, default: {}, description: "parameter -> list of values (finite, unique; a name where the field has named values or choices: clearance CN, defect outer)",
+             additionalProperties: {type: array, minItems: 1, uniqueItems: true, items: {type: [number, string]}}}
       solver: {type: object, default: {}, description: "solver overrides for the study"}
+      variants: {type: ["array", "null"], default: null, items: {type: string},
+                 description: "variants of this study (null: the study's own, bearstudy.studies.STUDIES, else the config's variants)"}

@@ -1,0 +1,199 @@
+"""The report's sections on the studies beyond the paper (``clearance``, ``defects``): Markdown
+rendering only; every number, rule and verdict comes from :mod:`bearstudy.engineering`."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from . import engineering as E
+from .comparisons import HOLDS, fmt
+
+
+def _md(df: pd.DataFrame) -> str:
+    return df.to_markdown(index=False)
+
+
+def _pct(x: float, digits: int = 3) -> str:
+    return "n/a" if not np.isfinite(x) else f"{x * 100:+.{digits}g} %"
+
+
+def _span(values, digits: int = 3, unit: str = "") -> str:
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return "n/a"
+    lo, hi = fmt(v.min(), digits), fmt(v.max(), digits)
+    return (lo if lo == hi else f"{lo} to {hi}") + unit
+
+
+def clearance_section(ds: xr.Dataset, number: int) -> list[str]:
+    """The load zone against Harris, and the slip trends."""
+    out = [f"## {number}. Beyond the paper: clearance and the load zone (issue 9)\n"]
+    lz = E.load_zone_table(ds)
+    speed = float(lz["speed [r/min]"].iloc[0]) if len(lz) else float("nan")
+    out.append(
+        f"The `engineering` bearing (docs/model.md: clearance, contact and pocket damping, the rings' "
+        f"weight, a constant load) under the ISO 5753-1 clearance groups "
+        f"{', '.join(E._groups(ds))}, loads {', '.join(f'{v:g}' for v in ds['load'].values)} N and speeds "
+        f"{', '.join(f'{v:g}' for v in ds['speed'].values)} r/min. The radial load through the bearing is "
+        "F_r = F_a + the shaft's weight. **Harris** (Harris & Kotzalas, *Rolling Bearing Analysis*, "
+        "Sect 7.2; `bearstudy.theory`): rigid rings, Q(psi) = Q_max [1 - (1 - cos psi)/(2 eps)]^n, "
+        "cos psi_l = P_d/(2 delta_r), n = 10/9, solved for the discrete 13 rollers at 64 positions of "
+        "the roller set over one pitch and averaged on the same "
+        f"{E.LOAD_ANGLE_STEP:g} degree bins as ours (the time mean of the inner race contact force of "
+        "the rollers in each bin of the angle from the load line). Rule: a quantity **agrees** when "
+        f"it is within {E.HARRIS_AGREE:.0%} of Harris': the ring displacement beyond the clearance "
+        "delta_r - P_d/2 (it sets Harris' Q_max), the peak bin load, and the zone's spread (the "
+        "load-weighted RMS angle about its centre). The zone's centre is the load-weighted mean "
+        f"angle (psi > 0: the direction the rollers move). At {speed:g} r/min:\n")
+    mine, theirs = lz["delta_r - P_d/2, ours [um]"], lz["delta_r - P_d/2, Harris [um]"]
+    show = pd.DataFrame({
+        "clearance": lz["clearance"], "load [N]": lz["load [N]"].map(lambda x: f"{x:g}"),
+        "F_r [N]": lz["F_r [N]"].map(lambda x: fmt(x, 4)),
+        "delta_r - P_d/2 [um] ours / Harris": [f"{fmt(a, 3)} / {fmt(b, 3)} ({_pct(d)})" for a, b, d in zip(
+            mine, theirs, lz["delta dev"], strict=True)],
+        "peak load [N] ours / Harris": [f"{fmt(a, 4)} / {fmt(b, 4)} ({_pct(d)})" for a, b, d in zip(
+            lz["peak load, ours [N]"], lz["peak load, Harris [N]"], lz["peak dev"], strict=True)],
+        "spread [deg] ours / Harris": [f"{fmt(a, 3)} / {fmt(b, 3)}" for a, b in zip(
+            lz["spread, ours [deg]"], lz["spread, Harris [deg]"], strict=True)],
+        "half-width [deg] ours / Harris": [f"{fmt(a, 3)} / {fmt(b, 3)}" for a, b in zip(
+            lz["half-width, ours [deg]"], lz["half-width, Harris [deg]"], strict=True)],
+        "centre [deg]": lz["centre, ours [deg]"].map(lambda x: fmt(x, 2)),
+        "loaded share in Harris' zone": lz["loaded share in zone"].map(lambda x: fmt(x, 2)),
+    })
+    out.append(_md(show) + "\n")
+    for key, what in (("delta", "delta_r - P_d/2"), ("peak", "the peak bin load"), ("spread", "the spread")):
+        col = lz[f"{key} verdict"]
+        devs = lz[f"{key} dev"].to_numpy(dtype=float)
+        worst = float(devs[np.nanargmax(np.abs(devs))]) if np.isfinite(devs).any() else float("nan")
+        out.append(f"- {what}: **agrees in {int((col == 'agrees').sum())} of {len(col)}** cases "
+                   f"(largest deviation {_pct(worst)}).")
+    centre = lz["centre, ours [deg]"]
+    disp = lz["displacement angle, ours [deg]"]
+    seated = lz["delta_r - P_d/2, ours [um]"].to_numpy(dtype=float)
+    loose = lz[seated < 0]
+    if len(loose):
+        out.append("- " + ", ".join(f"{r['clearance']} at {r['load [N]']:g} N" for _, r in loose.iterrows())
+                   + ": on average the rings do not close the clearance (delta_r < P_d/2): the shaft "
+                   "rattles in it, its rollers loaded only part of the time.")
+    out.append(f"- The simulated zone is centred at {_span(centre, 2, ' degree')} from the load line "
+               f"(Harris: 0, no friction); the rings' mean relative displacement points "
+               f"{_span(disp, 2, ' degree')} off it. The time-mean load of the rollers inside Harris' zone "
+               f"is carried a share {_span(lz['loaded share in zone'], 2)} of the time: the rings and "
+               "rollers vibrate, so contacts at the zone's edge open and close.")
+    out.append("")
+    out += _slip(ds)
+    return out
+
+
+def _slip(ds: xr.Dataset) -> list[str]:
+    trends = E.slip_trends(ds)
+    out = ["**Slip against load and speed.** Skidding studies of cylindrical roller bearings report "
+           "slip that is high at light load and falls as the load rises, and rises with speed. Rule: "
+           "\"decreases\"/\"increases\" holds when the mean Spearman rho over the lines of the other "
+           "grid dimensions is at least 0.5 in that direction (as in section 3).\n"]
+    show = pd.DataFrame({"slip": trends["metric"], "against": trends["along"],
+                         "skidding studies": trends["direction"],
+                         "ours": [f"**{v}** ({e})" for v, e in zip(trends["verdict"], trends["evidence"],
+                                                                  strict=True)],
+                         "range [%]": [f"{fmt(a, 3)} to {fmt(b, 3)}" for a, b in zip(
+                             trends["min [%]"], trends["max [%]"], strict=True)]})
+    out.append(_md(show) + "\n")
+    lu = E.loaded_unloaded_slip(ds)
+    Z = int(ds.attrs.get("param_Z", 13))
+    out.append(f"- Rollers in bins loaded more than half the time slip {_span(lu['slip loaded [%]'])} %; "
+               f"those loaded less than 1 % of the time {_span(lu['slip unloaded [%]'])} %. On average "
+               f"{_span(lu['loaded share'] * Z, 2)} of the {Z} rollers are loaded over the grid "
+               f"(clearance {_span(ds['clearance'].values * 1e6, 3, ' um')}, ring displacement beyond it "
+               f"{_span(E.load_zone_table(ds)['delta_r - P_d/2, ours [um]'], 2, ' um')} at "
+               "3000 r/min), so the mean roller slip (Eq 30, over all rollers) is mostly the unloaded "
+               "rollers' slip.")
+    verdict = trends.set_index(["metric", "along"])["verdict"]
+    for metric in ("cage_slip_rate", "roller_slip_rate"):
+        name = metric.split("_")[0]
+        v = verdict.get((metric, "load"), "undetermined")
+        if v == HOLDS:
+            text = "**falls as the load rises**, as skidding studies report."
+        elif v == "undetermined":
+            text = "**undetermined** (too few loads or runs)."
+        else:
+            text = ("**does not fall clearly with load**, unlike skidding studies"
+                    + (": the unloaded rollers set it, and their number changes little with load (above)."
+                       if name == "roller" else "."))
+        out.append(f"- {name} slip against load: ours {text}")
+    if ds.sizes.get("speed", 0) >= 2:
+        k = E.speed_exponent(ds)["exponent"]
+        out.append(f"- Against speed the roller slip goes as n^k with k = {_span(k, 2)} (least squares in "
+                   "log-log per clearance and load). In our model the only drag on an unloaded roller is "
+                   "the cage pocket friction (Eq 7, Eq 10: Coulomb, independent of speed) and the raceway "
+                   "traction depends on the sliding speed alone (Eq 15, saturating at v_sat): a roller "
+                   "out of the zone loses spin at a rate that does not grow with speed for a time that "
+                   "falls as 1/n, against a pure-rolling spin that grows as n, so its slip falls as "
+                   "1/n^2. Skidding studies find slip rising with speed because the lubricant's drag on "
+                   "rollers and cage grows with speed; our model has no lubricant drag.")
+    out.append("")
+    return out
+
+
+def defects_section(ds: xr.Dataset, number: int) -> list[str]:
+    """Detected envelope peaks against the kinematic and effective characteristic frequencies."""
+    a = ds.attrs
+    out = [f"## {number}. Beyond the paper: local defects and envelope analysis (issue 10)\n"]
+    out.append(
+        f"The `engineering` bearing at {fmt(a.get('param_speed', np.nan))} r/min and "
+        f"{fmt(a.get('param_load', np.nan))} N, a defect of depth "
+        f"{fmt(float(a.get('param_defect_depth', np.nan)) * 1e6, 3)} um (every width curvature-limited: "
+        f"docs/model.md) on the outer race, the inner race or roller {a.get('param_defect_roller', 1)}. "
+        f"Envelope analysis of `{E.ENVELOPE_SIGNAL}` (`bearstudy.envelope`: band by spectral kurtosis, "
+        "Butterworth band-pass, Hilbert envelope, Hann-windowed spectrum); the detected peak is the "
+        "largest envelope amplitude within max(1 bin, 1 %) of the effective line (the run's own mean "
+        "cage and spin speeds: the slip is in it), the kinematic line from the geometry (Harris). "
+        f"Rule: a line **stands out** when its amplitude is at least {E.PROMINENCE:g} x the median "
+        "envelope spectrum from 0.5 f to 1.5 f (its prominence).\n")
+    df = E.defect_frequencies(ds)
+    if df.empty:
+        return out + ["No defect case in this study.\n"]
+    res = float(df["resolution [Hz]"].iloc[0])
+    show = pd.DataFrame({
+        "defect": df["defect"], "width [mm]": df["width [mm]"].map(lambda x: f"{x:g}"), "line": df["line"],
+        "kinematic [Hz]": df["kinematic [Hz]"].map(lambda x: fmt(x, 5)),
+        "effective [Hz]": df["effective [Hz]"].map(lambda x: fmt(x, 5)),
+        "detected [Hz]": df["detected [Hz]"].map(lambda x: fmt(x, 5)),
+        "vs kinematic": df["vs kinematic [%]"].map(lambda x: "n/a" if not np.isfinite(x) else f"{x:+.3f} %"),
+        "vs effective": df["vs effective [%]"].map(lambda x: "n/a" if not np.isfinite(x) else f"{x:+.3f} %"),
+        "amplitude [m s-2]": df["amplitude"].map(lambda x: fmt(x, 3)),
+        "healthy [m s-2]": df["healthy amplitude"].map(lambda x: fmt(x, 3)),
+        "prominence": df["prominence"].map(lambda x: fmt(x, 3)),
+        "kurtosis": df["kurtosis"].map(lambda x: fmt(x, 3)),
+        "verdict": df["verdict"]})
+    out.append(_md(show) + "\n")
+    eff = df["vs effective [%]"].to_numpy(dtype=float)
+    kin = df["kinematic [Hz]"].to_numpy(dtype=float)
+    kin_eff = (df["effective [Hz]"].to_numpy(dtype=float) - kin) / kin * 100
+    out.append(f"- Frequency resolution 1/T = {fmt(res, 3)} Hz; the detected peaks lie "
+               f"{_span(np.abs(eff), 3, ' %')} from the effective lines and "
+               f"{_span(np.abs(df['vs kinematic [%]']), 3, ' %')} from the kinematic ones. The effective "
+               f"lines differ from the kinematic ones by {_span(kin_eff, 3, ' %')} (the slip).")
+    n_out = int((df["verdict"] == "stands out").sum())
+    healthy_k = (float(ds["kurtosis"].sel(defect="none", signal=E.ENVELOPE_SIGNAL).mean())
+                 if "none" in ds["defect"].values else float("nan"))
+    out.append(f"- {n_out} of {len(df)} defect lines stand out. Kurtosis of {E.ENVELOPE_SIGNAL}: "
+               + ", ".join(f"{k} {_span(g['kurtosis'], 3)}" for k, g in df.groupby("defect", sort=False))
+               + (f"; no defect {fmt(healthy_k, 3)}" if np.isfinite(healthy_k) else "") + ".")
+    out.append("")
+    return out
+
+
+def sections(studies: Mapping[str, xr.Dataset], first: int) -> list[str]:
+    """The sections of the studies beyond the paper that ``studies`` holds, numbered from ``first``."""
+    out: list[str] = []
+    number = first
+    for name, section in ((E.CLEARANCE, clearance_section), (E.DEFECTS, defects_section)):
+        if name in studies:
+            out += section(studies[name], number)
+            number += 1
+    return out
