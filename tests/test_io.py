@@ -1,11 +1,14 @@
 """Result stores: identical round trip, clear errors for broken, truncated and foreign stores,
 and atomic writes that survive SIGKILL (CLI and workflow job)."""
 
+import errno
+import json
 import os
 import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 import warnings
 from pathlib import Path
@@ -16,7 +19,7 @@ import xarray as xr
 from conftest import SNAKEMAKE, copy_workflow, snakemake
 
 from bearstudy import ResultError, open_result, simulate, write_result
-from bearstudy.io import sweep_stale
+from bearstudy.io import OutputError, WriteError, check_target, sweep_stale
 
 
 @pytest.fixture(scope="module")
@@ -50,11 +53,122 @@ def test_truncated_store_gives_a_clear_error(ds, tmp_path):
     chunks = sorted((path / "ax_o").rglob("c/*")) or sorted((path / "ax_o").rglob("*"))
     victim = next(p for p in chunks if p.is_file() and p.name != "zarr.json")
     victim.write_bytes(victim.read_bytes()[:7])  # a chunk cut short, as by a full disk
-    with pytest.raises(ResultError, match="not a readable zarr store"):
-        open_result(path)
+    with pytest.raises(ResultError, match=r"a corrupt bearstudy store: .* has 7 bytes"):
+        open_result(path, load=False)  # the manifest: even a lazy open checks every file's size
     shutil.rmtree(path / "ay_o")  # a variable missing altogether
     with pytest.raises(ResultError):
         open_result(path)
+
+
+def test_a_deleted_or_garbled_chunk_reads_as_corrupt(ds, tmp_path):
+    """Issue 12 (3): one chunk file deleted read as complete (NaN); the manifest, written last,
+    makes a missing file and (with verify) a file of the right size but other bytes an error."""
+    path = write_result(ds, tmp_path / "run.zarr")
+    manifest = json.loads((path / "zarr.json").read_text())["attributes"]["bearstudy_manifest"]
+    assert "ax_o/c/0" in manifest and "zarr.json" not in manifest
+    (path / "ax_o" / "c" / "0").unlink()
+    for load in (False, True):
+        with pytest.raises(ResultError, match=r"a corrupt bearstudy store: ax_o/c/0 is missing"):
+            open_result(path, load=load)
+    path = write_result(ds, tmp_path / "run.zarr")  # a corrupt result may be replaced
+    chunk = path / "ay_o" / "c" / "0"
+    data = bytearray(chunk.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    chunk.write_bytes(bytes(data))
+    open_result(path, load=False, verify=False)  # sizes only: the lazy open stays cheap
+    with pytest.raises(ResultError, match=r"ay_o/c/0 does not match its checksum"):
+        open_result(path)
+
+
+def test_a_result_never_replaces_what_a_user_owns(ds, tmp_path):
+    """Issue 12 (1): a folder, a file, a link or a foreign zarr store at the path is refused,
+    untouched; a result is replaced (atomically) as before."""
+    (tmp_path / "mydata").mkdir()
+    (tmp_path / "mydata" / "thesis.tex").write_text("t")
+    (tmp_path / "notes.txt").write_text("n")
+    (tmp_path / "link").symlink_to(tmp_path / "mydata")
+    xr.Dataset({"a": ("x", np.arange(3))}).to_zarr(tmp_path / "foreign.zarr", consolidated=False)
+    before = _tree(tmp_path)
+    for name, what in (("mydata", "a folder"), ("notes.txt", "a file"), ("link", "a symbolic link"),
+                       ("foreign.zarr", "a folder")):
+        with pytest.raises(OutputError, match=f"exists and is {what}, not a bearstudy result"):
+            write_result(ds, tmp_path / name)
+        assert _tree(tmp_path) == before, name
+    for bad in (".", "..", "", str(tmp_path) + "/.."):
+        with pytest.raises(OutputError, match="is invalid as an output path"):
+            check_target(bad)
+    with pytest.raises(OutputError, match="notes.txt is not a folder"):
+        write_result(ds, tmp_path / "notes.txt" / "run.zarr")
+    assert _tree(tmp_path) == before
+    path = write_result(ds, tmp_path / "run.zarr")
+    write_result(ds.assign_attrs(title="again"), path)
+    assert open_result(path).attrs["title"] == "again" and not list(tmp_path.glob(".run.zarr.*"))
+
+
+def _tree(root: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): (p.read_bytes() if p.is_file() and not p.is_symlink() else b"")
+            for p in sorted(root.rglob("*"))}
+
+
+def _dead_pid() -> int:
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def test_a_kill_between_the_two_renames_is_repaired(ds, tmp_path):
+    """Issue 12 (10): killed after moving the previous result aside and before moving the new one
+    in, a writer left no store and an '.old-*' that nothing swept: the next open or write puts
+    the previous result back; a finished replacement's '.old-*' is removed."""
+    path = write_result(ds.assign_attrs(title="previous"), tmp_path / "run.zarr")
+    dead = _dead_pid()
+    os.replace(path, tmp_path / f".run.zarr.old-{dead}-0badc0de")  # the first rename, then the kill
+    assert open_result(path).attrs["title"] == "previous"  # the open restored it
+    assert not list(tmp_path.glob(".run.zarr.old-*"))
+    os.replace(path, tmp_path / f".run.zarr.old-{dead}-0badc0de")
+    write_result(ds.assign_attrs(title="new"), path)
+    assert open_result(path).attrs["title"] == "new" and not list(tmp_path.glob(".run.zarr.*"))
+    shutil.copytree(path, tmp_path / f".run.zarr.old-{dead}-feedf00d")  # killed during the last rmtree
+    write_result(ds, path)
+    assert not list(tmp_path.glob(".run.zarr.*"))
+
+
+def test_sweep_matches_the_store_name_literally(tmp_path):
+    """Issue 12 (10): the glob of sweep_stale was unescaped: 'r[0].zarr' kept its own stale
+    temporaries and removed those of 'r0.zarr'."""
+    dead = _dead_pid()
+    own = tmp_path / f".r[0].zarr.tmp-{dead}-deadbeef"
+    other = tmp_path / f".r0.zarr.tmp-{dead}-deadbeef"
+    own.mkdir()
+    other.mkdir()
+    assert sweep_stale(tmp_path / "r[0].zarr") == [own]
+    assert other.exists() and not own.exists()
+
+
+def test_write_errors_are_one_error_naming_the_path_and_leave_nothing(ds, tmp_path, monkeypatch):
+    """Issue 12 (5): a full disk in the middle of the write, a read-only file system: one
+    WriteError/OutputError naming the path; no temporary left; a previous result intact."""
+    import zarr
+
+    path = write_result(ds.assign_attrs(title="previous"), tmp_path / "run.zarr")
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(zarr, "consolidate_metadata", full)
+    with pytest.raises(WriteError, match=rf"{path}: could not write the result: No space left"):
+        write_result(ds, path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.zarr"]
+    monkeypatch.undo()
+    assert open_result(path).attrs["title"] == "previous"
+
+    def read_only(*args, **kwargs):
+        raise OSError(errno.EROFS, os.strerror(errno.EROFS))
+
+    monkeypatch.setattr(tempfile, "mkdtemp", read_only)
+    with pytest.raises(OutputError, match=r"new\.zarr: cannot write there: Read-only file system"):
+        check_target(tmp_path / "new.zarr")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.zarr"]
 
 
 def test_temporary_of_a_dead_writer_is_swept_and_never_reads_as_complete(ds, tmp_path):

@@ -2,6 +2,8 @@
 config: every bad value names the field, the value and the allowed range."""
 
 import math
+import os
+import re
 import subprocess
 import sys
 
@@ -49,7 +51,11 @@ def test_unknown_key_gets_did_you_mean():
 @pytest.mark.parametrize("kwargs, match", [
     ({"settle": 1.0, "duration": 0.5}, r"settle = 1 s is invalid: allowed is 0 <= settle < duration"),
     ({"sample_rate": 1.0, "duration": 0.5, "settle": 0.1}, r"at least 2 samples"),
-    ({"sample_rate": 1e7, "duration": 10.0, "settle": 0.0}, r"exceed the limit"),
+    ({"sample_rate": 1e7, "duration": 10.0, "settle": 0.0}, r"sample_rate = 1e\+07 Hz is invalid for this "
+     r"window: 100000000 samples .* need at least .* GiB of memory \(3 rollers, the fewest\), more than "
+     r"the limit"),
+    ({"method": "rk4", "h": 1e-2}, r"h = 0.01 s is invalid with method 'rk4': .* allowed is h <= max_step"),
+    ({"atol": 5}, r"atol = 5 is invalid: allowed is a mapping of state group to absolute tolerance"),
     ({"method": "euler"}, r"method = 'euler' is invalid: allowed is one of 'rk4', 'dp54', 'dop853'"),
     ({"rtol": 0.0}, r"rtol = 0.0 is invalid"),
     ({"max_steps": 1.5}, r"max_steps = 1.5 is invalid: allowed is an integer"),
@@ -198,3 +204,119 @@ def test_schema_sets_no_default_of_the_package():
                     walk(sub, f"{path}.{key}")
 
     walk(schema, "config")
+
+
+# ---------------------------------------------------------------------------- issue 12
+def test_api_type_errors_are_parameter_errors():
+    """Issue 12 (9): params={}, settings={} and atol=5 raised AttributeError/TypeError (or, for {},
+    silently ran the defaults)."""
+    with pytest.raises(ParameterError, match=r"params = \{\} is invalid: allowed is a bearstudy.Params"):
+        simulate(params={})
+    with pytest.raises(ParameterError, match=r"settings = \{\} is invalid: allowed is a bearstudy.Solver"):
+        simulate(settings={})
+    with pytest.raises(ParameterError, match=r"atol = 5 is invalid"):
+        simulate(atol=5, duration=0.004, settle=0.002)
+
+
+def test_memory_guard_counts_everything_a_run_stores(monkeypatch):
+    """Issue 12 (6): 2e7 samples (--duration 2 --settle 0 --sample-rate 1e7, ~34 GiB measured) were
+    admitted; the estimate counts states, accelerations, forces per roller and the copies, the limit
+    is BEARSTUDY_MAX_MEMORY or a fraction of the machine's memory."""
+    from bearstudy.settings import MEMORY_FRACTION, bytes_per_sample, memory_limit
+
+    assert bytes_per_sample(13) >= 309 * 8  # measured peak per sample of simulate + write_result
+    monkeypatch.delenv("BEARSTUDY_MAX_MEMORY", raising=False)
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    assert memory_limit()[0] == MEMORY_FRACTION * total
+    monkeypatch.setenv("BEARSTUDY_MAX_MEMORY", "64M")
+    ok = SolverSettings(duration=0.06, settle=0.01, sample_rate=20000.0)  # 1000 samples: 2.6 MB
+    ok.check_memory(13)
+    big = SolverSettings(duration=0.06, settle=0.01, sample_rate=1e6)  # 50000 samples: 129 MiB
+    with pytest.raises(ParameterError, match=r"need about 0.12\d GiB of memory \(13 rollers\), more "
+                       r"than the limit of 0.0625 GiB \(BEARSTUDY_MAX_MEMORY\); allowed is sample_rate <="):
+        big.check_memory(13)
+    with pytest.raises(ParameterError, match="GiB of memory"):
+        simulate(duration=0.06, settle=0.01, sample_rate=1e6)  # refused before the start state
+    for bad in ("lots", "-1G", "0", "nanG"):
+        monkeypatch.setenv("BEARSTUDY_MAX_MEMORY", bad)
+        with pytest.raises(ParameterError, match="BEARSTUDY_MAX_MEMORY = .* is invalid"):
+            memory_limit()
+
+
+def test_the_start_copes_with_every_valid_operating_point():
+    """Issue 12 (2): EquilibriumError for values the range check allowed.  speed 0 is a static
+    case (no centrifugal force seats the rollers: they rest where gravity and the load put them);
+    gravity 100 with light rings likewise; a pedestal without stiffness has no start: refused."""
+    import numpy as np
+
+    from bearstudy import kernels as K
+    from bearstudy.equilibrium import equilibrium_state
+
+    for kwargs in ({"speed": 0.0}, {"speed": 0.0, "load_mode": "constant"},
+                   {"gravity": 100.0, "m_in": 1e-6, "m_out": 1e-6}):
+        params = Params.from_dict(kwargs)
+        y = equilibrium_state(params)
+        dydt = np.empty_like(y)
+        K.rhs(0.0, y, params.to_array(), dydt)
+        nq = K.layout(params.Z)["nq"]
+        radial = np.r_[np.arange(2 * params.Z, 3 * params.Z), 3 * params.Z + np.array([0, 1, 3, 4])]
+        forces = dydt[nq + radial] * np.r_[np.full(params.Z, params.m), [params.m_in] * 2, [params.m_out] * 2]
+        assert np.max(np.abs(forces)) < 1e-6 * max(params.load, 1.0), kwargs
+    with pytest.raises(ParameterError, match=r"k = 0.0 is invalid: allowed is a finite number > 0"):
+        Params(k=0.0)
+
+
+def test_a_cause_without_a_start_state_is_a_recorded_failure():
+    """Issue 12 (2): in the workflow a cause whose start cannot be found is a failed run in the
+    causes study, not the end of the workflow."""
+    from bearstudy.plans import Case
+    from bearstudy.runner import run_case
+
+    case = Case("causes", "heavy", {"cause": "heavy"}, {"variant": "consistent", "gravity": 100.0},
+                {"duration": 0.004, "settle": 0.002}, True)
+    ds = run_case(case)
+    assert ds.attrs["status"] == "failed" and "no equilibrium start" in ds.attrs["failure"]
+
+
+@pytest.mark.parametrize("edit, match", [
+    (lambda c: c["causes"].append({"name": "x" * 240}),
+     r"causes\[3\]\.name = 'x+' is invalid: .* at most 64"),
+    (lambda c: c["causes"].append({"name": "caf\u00e9"}), r"causes\[3\]\.name = .* ASCII letters"),
+    (lambda c: c["studies"]["gravity"].setdefault("base", {}).update(variant="paper"),
+     r"studies\.gravity\.base\.variant is invalid here: list the variants under 'variants'"),
+])
+def test_config_values_that_would_break_the_dag_are_refused(edit, match):
+    """Issue 12 (8, 9): a 240-character cause name (ENAMETOOLONG after the run), a non-ASCII one
+    (outside the wildcard), a base variant that was silently ignored."""
+    cfg = tiny()
+    edit(cfg)
+    with pytest.raises(ConfigError, match=match):
+        plan(cfg)
+
+
+WILDCARD = re.compile(r"[A-Za-z0-9_.]+")  # workflow/rules/common.smk: the case wildcard
+
+
+def test_case_names_are_wildcards_for_every_value_the_check_accepts():
+    """Issue 12 (8): a negative load and m_in = 1e300 (a 301-digit name) gave names outside the
+    wildcard pattern or too long; today's normal names are unchanged."""
+    cfg = tiny()
+    cfg["studies"]["load_speed"]["grid"]["load"] = [-10, 40, -1e-30]
+    cfg["studies"]["mass_in"]["grid"]["m_in"] = [1e300, 5, 1e-30]
+    studies = plan(cfg)
+    names = [*studies["load_speed"].cases, *studies["mass_in"].cases]
+    assert all(WILDCARD.fullmatch(n) and len(n) <= 64 for n in names), names
+    assert "consistent_loadm10_speed1000" in names and "consistent_m_in1e300" in names
+    assert "consistent_m_in1em30" in names and "consistent_m_in5" in names
+    assert set(plan(tiny())["gravity"].cases) == {f"{v}_gravity{g}" for v in ("consistent", "paper")
+                                                  for g in ("0.2", "1", "5")}
+
+
+@given(st.lists(st.floats(-1e6, 1e6) | st.floats(1e-300, 1e300), min_size=1, max_size=5))
+@settings(max_examples=200, deadline=None)
+def test_value_labels_are_short_wildcards_and_one_per_value(values):
+    from bearstudy.plans import value_label
+
+    labels = [value_label(v) for v in values]
+    assert all(WILDCARD.fullmatch(lab) and len(lab) <= 25 for lab in labels)
+    assert len(set(labels)) == len({float(v) for v in values})

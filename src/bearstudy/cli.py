@@ -18,7 +18,7 @@ from .params import FIELDS, VARIANTS, Field, ParameterError, Params
 from .settings import SOLVER_FIELDS
 
 DESCRIPTION = ("The cylindrical roller bearing-pedestal model of Li et al.: simulate one operating "
-               "point, or show a stored run or study.")
+               "point, show a stored run or study, or list the modes of the linearised model.")
 
 
 def _help(spec: Field) -> str:
@@ -52,6 +52,13 @@ def _parse_set(items: Sequence[str]) -> dict[str, Any]:
         if "=" not in item:
             raise ParameterError(f"--set {item!r} is invalid: allowed is NAME=VALUE")
         key, value = item.split("=", 1)
+        key = key.strip()
+        if key == "variant":
+            raise ParameterError(f"--set {item} is invalid: the variant has its own option, "
+                                 f"--variant {value.strip() or 'NAME'}")
+        if key in SOLVER_FIELDS:
+            raise ParameterError(f"--set {item} is invalid: {key} is a solver setting, given as "
+                                 f"--{key.replace('_', '-')} {value.strip() or 'VALUE'}")
         if key not in FIELDS:
             raise ParameterError(f"unknown parameter {key!r}{did_you_mean(key, FIELDS)}")
         out[key] = FIELDS[key].parse(key, value)
@@ -83,6 +90,18 @@ def build_parser() -> argparse.ArgumentParser:
                           description="Print what a store holds: a run's status, metrics and "
                                       "settings, or a study's grid and metric table.")
     show.add_argument("store", help="a zarr store written by bearstudy")
+    # bearstudy.modes loads Numba: its options are added only when the command is 'modes' (main)
+    sub.add_parser("modes", help="modes of the linearised model at an operating point (frequencies, "
+                   "growth rates, damping ratios; --csv)", add_help=False, prefix_chars="\0")
+    return parser
+
+
+def _modes_parser() -> argparse.ArgumentParser:
+    """The parser of ``bearstudy modes`` with its options (bearstudy.modes.add_cli: loads Numba)."""
+    from .modes import add_cli
+
+    parser = argparse.ArgumentParser(prog="bearstudy")
+    add_cli(parser.add_subparsers(dest="command", required=True))
     return parser
 
 
@@ -92,7 +111,7 @@ class _NoStart(RuntimeError):
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from .io import write_result
+    from .io import check_target, write_result
     from .settings import SolverSettings
     from .simulate import simulate
 
@@ -103,6 +122,8 @@ def _simulate(args: argparse.Namespace) -> int:
     solver = {name: spec.parse(name, getattr(args, name))
               for name, spec in SOLVER_FIELDS.items() if getattr(args, name) is not None}
     settings = SolverSettings(**solver)
+    settings.check_memory(params.Z)
+    check_target(args.out)  # before the run: never a user's folder or file, never an unwritable place
     from .equilibrium import EquilibriumError  # Numba: only when a run starts
 
     try:
@@ -118,13 +139,18 @@ def _simulate(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------------------- show
 def _headline(ds) -> str:
+    import numpy as np
+
     lines = [ds.attrs.get("title", "bearstudy run")]
     lines.append(f"{'signal':<8}{'PTP':>12}{'RMS':>12}{'RM':>12}{'K':>10}   [m s-2]")
     for s in ds["signal"].values:
         v = {m: float(ds[m].sel(signal=s)) for m in ("ptp", "rms", "rm", "kurtosis")}
         lines.append(f"{s:<8}{v['ptp']:>12.4g}{v['rms']:>12.4g}{v['rm']:>12.4g}{v['kurtosis']:>10.3f}")
-    lines.append(f"roller slip rate (Eq 30): {float(ds.roller_slip_rate):.4g} %   "
-                 f"cage slip rate (Eq 32): {float(ds.cage_slip_rate):.4g} %")
+    def rate(x) -> str:  # Eqs 30, 32 divide by the pure-rolling speed: none without rotation
+        return f"{float(x):.4g} %" if np.isfinite(float(x)) else "undefined (no rotation)"
+
+    lines.append(f"roller slip rate (Eq 30): {rate(ds.roller_slip_rate)}   "
+                 f"cage slip rate (Eq 32): {rate(ds.cage_slip_rate)}")
     lines.append(f"largest roller displacement: {float(ds.roller_displacement):.4g} m")
     return "\n".join(lines)
 
@@ -187,51 +213,91 @@ def _study_text(ds) -> str:
 
 
 def _show(args: argparse.Namespace) -> int:
-    from .io import open_result
+    from .io import ResultError, open_result
 
-    ds = open_result(args.store, load=False)
-    if "n_cases" in ds.attrs:  # an aggregate of a study
-        print(_study_text(ds))
-        return 0
-    if ds.attrs.get("status", "ok") != "ok":
-        print(ds.attrs.get("title", "bearstudy run"))
-        print(_status_line(ds))
-        print(_settings_text(ds, counters=False))
-        return 0
-    print(_headline(ds))
-    print(_status_line(ds))
-    print(_settings_text(ds))
+    # load=False: the time series stay on disk; verify: every file against its checksum
+    ds = open_result(args.store, load=False, verify=True)
+    try:
+        small = ds[[v for v in ds.data_vars if "time" not in ds[v].dims]].load()
+        if "n_cases" in ds.attrs:  # an aggregate of a study
+            text = _study_text(small)
+        elif ds.attrs.get("status", "ok") != "ok":
+            text = "\n".join([ds.attrs.get("title", "bearstudy run"), _status_line(ds),
+                              _settings_text(ds, counters=False)])
+        else:
+            text = "\n".join([_headline(small), _status_line(ds), _settings_text(ds)])
+            from .envelope import envelope_text
+
+            envelope = envelope_text(small)
+            if envelope:
+                text += "\n" + envelope
+    except Exception as exc:  # a store that opens but whose content is not what a run or study holds
+        raise ResultError(f"{args.store}: not a complete bearstudy run or study "
+                          f"({type(exc).__name__}: {' '.join(str(exc).split())})") from exc
+    print(text)
     return 0
 
 
+def _run(args: argparse.Namespace, extra: list[str]) -> int:
+    if args.command == "simulate":
+        return _simulate(args)
+    if args.command == "show":
+        return _show(args)
+    from .modes import run_cli
+
+    margs = _modes_parser().parse_args(["modes", *extra])
+    _parse_set(margs.set)  # the checks of simulate's --set: decimal literals, names, --variant
+    return run_cli(margs)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status: 0, 1 (a solver fault, no start state, a
+    failed write), 2 (bad input: a value, an output path, a store that is not a result)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    from .io import ResultError
+    args, extra = parser.parse_known_args(argv)
+    if extra and args.command != "modes":
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    from .io import ResultError, WriteError
     from .simulate import SimulationError
 
     try:
-        return _simulate(args) if args.command == "simulate" else _show(args)
-    except (ParameterError, ResultError) as exc:
+        return _run(args, extra)
+    except WriteError as exc:
         if args.debug:
             raise
         print(f"bearstudy: error: {exc}", file=sys.stderr)
-        return 2
-    except SimulationError as exc:
-        if args.debug:
-            raise
-        print(f"bearstudy: simulation failed: {exc}", file=sys.stderr)
         return 1
-    except _NoStart as exc:
+    except (ParameterError, ResultError) as exc:
         if args.debug:
             raise
-        print(f"bearstudy: simulation failed: {exc}", file=sys.stderr)
+        print(f"bearstudy: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except (SimulationError, _NoStart) as exc:
+        if args.debug:
+            raise
+        print(f"bearstudy: simulation failed: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a file of the command (modes --csv, ...) could not be written or read
+        if args.debug:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"bearstudy: error: {where}{exc.strerror or _one_line(exc)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:  # Ctrl-C: the run returns to Python every ~0.1 s (integrators.PAUSE_RHS)
         if args.debug:
             raise
         print("bearstudy: interrupted (Ctrl-C): nothing was written", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: still one line, the traceback with --debug
+        if args.debug:
+            raise
+        print(f"bearstudy: internal error: {type(exc).__name__}: {_one_line(exc)} (run with --debug "
+              "for the traceback, and please report it)", file=sys.stderr)
+        return 1
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
 
 
 if __name__ == "__main__":

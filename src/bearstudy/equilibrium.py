@@ -129,18 +129,26 @@ def _solve_with_clearance(params: Params, y: np.ndarray, t: float = 0.0) -> np.n
     g = params.gravity * params.g0
     F_load = float(K.load_force(t, p)) + params.m_in * g * params.ring_gravity
     y_o = -(F_load + (params.m_out + Z * params.m) * g * params.ring_gravity) / max(params.k, 1.0)
-    q_max = 4.08 * abs(F_load) / Z
-    delta = (q_max / params.k_i) ** 0.9 + (q_max / params.k_o) ** 0.9
-    u0 = np.array([0.0, rel * y_o - np.sign(F_load) * (delta + 2 * gap), 0.0, y_o]) / _LENGTH
+    # Rollers whose weight beats the centrifugal force (no rotation, high gravity) rest on the
+    # inner ring, which the rollers below must carry: the ring is seated by that force too
+    # (issue 12; it is F_load itself whenever the centrifugal force holds every roller out).
+    F_m = params.m * params.r_m * params.cage_pure**2  # Eq 6
+    F_seat = F_load + float(np.sum(np.clip(params.m * g * sb - F_m, 0.0, None) * sb))
     force_scale = max(abs(F_load), params.m * g, 1e-3)
-    # dogbox: with one or two rollers loaded the sideways direction is nearly neutral, and trf
-    # and lm were seen to stop short there (light loads, C4); dogbox solved every case tried
-    sol = least_squares(residual, u0, method="dogbox", x_scale=1.0, xtol=1e-15, ftol=1e-15,
-                        gtol=1e-15, max_nfev=2000)
-    r = residual(sol.x)
-    K.rhs(t, work, p, dydt)
-    r_all = np.r_[r, dydt[nq + d_slice.start:nq + d_slice.stop] * params.m]
-    if not np.all(np.isfinite(r_all)) or np.max(np.abs(r_all)) > 1e-8 * force_scale:
+    for F_guess in dict.fromkeys((F_seat, F_load)):  # the second guess only when they differ
+        q_max = 4.08 * abs(F_guess) / Z
+        delta = (q_max / params.k_i) ** 0.9 + (q_max / params.k_o) ** 0.9
+        u0 = np.array([0.0, rel * y_o - np.sign(F_guess) * (delta + 2 * gap), 0.0, y_o]) / _LENGTH
+        # dogbox: with one or two rollers loaded the sideways direction is nearly neutral, and trf
+        # and lm were seen to stop short there (light loads, C4); dogbox solved every case tried
+        sol = least_squares(residual, u0, method="dogbox", x_scale=1.0, xtol=1e-15, ftol=1e-15,
+                            gtol=1e-15, max_nfev=2000)
+        r = residual(sol.x)
+        K.rhs(t, work, p, dydt)
+        r_all = np.r_[r, dydt[nq + d_slice.start:nq + d_slice.stop] * params.m]
+        if np.all(np.isfinite(r_all)) and np.max(np.abs(r_all)) <= 1e-8 * force_scale:
+            break
+    else:
         raise EquilibriumError(
             f"equilibrium solve did not converge: largest force residual {np.max(np.abs(r_all)):.3g} N "
             f"({sol.message})")
@@ -159,7 +167,14 @@ def equilibrium_state(params: Params) -> np.ndarray:
     g = params.gravity * params.g0
     base = 2 * math.pi * np.arange(Z) / Z
     y[Z:2 * Z] = -params.m * g * np.cos(base) / (params.k_c * params.r_m)
-    return _solve_displacements(params, y)
+    try:
+        return _solve_displacements(params, y)
+    except EquilibriumError:
+        if params.clearance > 0.0:  # that was the seated-roller solve already
+            raise
+        # every roller seated on the race its net force presses it to (no rotation: issue 12);
+        # tried only where the joint solve fails, so the results it gives are unchanged
+        return _solve_with_clearance(params, y)
 
 
 def zero_state(params: Params) -> np.ndarray:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import re
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -31,11 +32,21 @@ class ConfigError(ParameterError):
     """The workflow config is invalid; the message starts with the key."""
 
 
+#: A case name is a wildcard of the workflow (common.smk: [A-Za-z0-9_.]+) and a file name.
+LABEL_DIGITS = 24  # a label longer than this in positional notation is written in scientific notation
+NAME_LIMIT = 64  # characters of a cause name
+
+
 def value_label(value: Any) -> str:
-    """A grid value as it appears in a case name: exact and short (0.2 -> '0.2', 3000.0 -> '3000')."""
+    """A grid value as it appears in a case name: exact, short and of the letters of a wildcard
+    (0.2 -> '0.2', 3000.0 -> '3000'; beyond LABEL_DIGITS characters scientific, 1e300 -> '1e300',
+    1e-30 -> '1em30'; a minus as 'm', -10 -> 'm10'), one label per value (issue 12)."""
     if isinstance(value, (bool, str)):
         return str(value)
-    return np.format_float_positional(float(value), trim="-")
+    text = np.format_float_positional(float(value), trim="-")
+    if len(text) > LABEL_DIGITS:
+        text = np.format_float_scientific(float(value), trim="-", exp_digits=1).replace("e+", "e")
+    return text.replace("-", "m")
 
 
 @dataclass(frozen=True)
@@ -193,6 +204,9 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
         study_variants = _check_variants(f"studies.{name}.variants",
                                          list(kind.variants or variants) if own is None else own)
         base = {**common_params, **_check_mapping(f"studies.{name}.base", scfg.get("base"))}
+        if "variant" in base:  # the cases' variants come from the variants lists, never from base
+            raise ConfigError(f"studies.{name}.base.variant is invalid here: list the variants under "
+                              f"'variants' (or studies.{name}.variants)")
         solver = {**common_solver, **_check_mapping(f"studies.{name}.solver", scfg.get("solver"))}
         _check_solver(f"studies.{name}.solver", solver)
         grid = _check_grid(f"studies.{name}.grid", _check_mapping(f"studies.{name}.grid",
@@ -226,9 +240,9 @@ def _plan_causes(config, common_params, common_solver, validation_cfg) -> Study:
             if key not in ("name", "description", "set", "solver"):
                 raise ConfigError(f"{path}.{key} is unknown: allowed are name, description, set, solver")
         name = item.get("name")
-        if not isinstance(name, str) or not name.replace("_", "").isalnum():
-            raise ConfigError(f"{path}.name = {name!r} is invalid: allowed is a word of letters, "
-                              "digits and _")
+        if not isinstance(name, str) or not re.fullmatch(rf"[A-Za-z0-9_]{{1,{NAME_LIMIT}}}", name):
+            raise ConfigError(f"{path}.name = {name!r} is invalid: allowed is a word of ASCII letters, "
+                              f"digits and _, at most {NAME_LIMIT} characters (it names files)")
         if name in study.cases:
             raise ConfigError(f"{path}.name = {name!r} is invalid: the names must be unique")
         values = {"variant": "consistent", **base, **_check_mapping(f"{path}.set", item.get("set"))}

@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import ast
 import math
+import os
 import sys
+from collections.abc import Mapping
 from dataclasses import field, make_dataclass, replace
 from importlib import resources
 
 import numpy as np
 
+from .params import FIELDS as _MODEL_FIELDS
 from .params import Field, ParameterError
 
 
@@ -62,7 +65,45 @@ SOLVER_FIELDS: dict[str, Field] = {
     "initial": Field("", "initial state", choices=("equilibrium", "zero"), default="equilibrium"),
 }
 
-MAX_SAMPLES = 20_000_000  # memory guard on the sampled state (88 doubles each)
+#: The memory guard (issue 12): a run keeps, per sample, its state and the accelerations of the
+#: equations of motion (2 nq doubles each, nq = 3 Z + 5: kernels.n_coords), the four contact forces
+#: and the pocket angle of every roller, and the copies that building and writing the dataset
+#: make (about one more state); measured: 309 doubles per sample at Z = 13 (peak RSS of simulate
+#: and write_result), this estimate 337.  The limit: BEARSTUDY_MAX_MEMORY (bytes, or with a K, M,
+#: G or T suffix), else MEMORY_FRACTION of the machine's memory.
+MEMORY_ENV = "BEARSTUDY_MAX_MEMORY"
+MEMORY_FRACTION = 0.5
+
+
+def bytes_per_sample(Z: int) -> int:
+    """Memory a run needs per sample [bytes] (see MEMORY_ENV above)."""
+    two_nq = 2 * (3 * Z + 5)
+    return 8 * (3 * two_nq + 5 * Z + 8)
+
+
+def memory_limit() -> tuple[float, str]:
+    """(the limit in bytes, where it comes from)."""
+    text = os.environ.get(MEMORY_ENV, "").strip()
+    if text:
+        scale = {"K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
+        unit = text[-1].upper()
+        number = text[:-1] if unit in scale else text
+        try:
+            value = float(number) * scale.get(unit, 1)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"{MEMORY_ENV} = {text!r} is invalid: allowed is a number of bytes > 0, "
+                                 "optionally with a suffix K, M, G or T (e.g. 16G)")
+        return value, MEMORY_ENV
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # not a POSIX system: no default limit
+        return math.inf, "no limit known on this system"
+    return MEMORY_FRACTION * total, f"{MEMORY_FRACTION:g} of this machine's memory; {MEMORY_ENV} sets it"
+
+FIELDS_Z_MIN = _MODEL_FIELDS["Z"].lo  # the fewest rollers a model may have
+
 
 class _SettingsBase:
     """What SolverSettings does beyond its fields: the checks across fields, the sample times
@@ -71,6 +112,10 @@ class _SettingsBase:
     def __post_init__(self) -> None:
         for name, spec in SOLVER_FIELDS.items():
             object.__setattr__(self, name, spec.check(name, getattr(self, name)))
+        if not isinstance(self.atol, Mapping):
+            raise ParameterError(f"atol = {self.atol!r} is invalid: allowed is a mapping of state group to "
+                                 f"absolute tolerance (groups: {', '.join(ATOL_GROUPS)}); atol_scale "
+                                 "scales them all")
         unknown = set(self.atol) - set(ATOL_GROUPS)
         if unknown:
             raise ParameterError(f"atol group {sorted(unknown)[0]!r} is unknown: allowed are "
@@ -78,6 +123,10 @@ class _SettingsBase:
         atol = {k: v[0] for k, v in ATOL_GROUPS.items()}
         atol.update({k: Field("", "", lo=0.0).check(f"atol[{k}]", v) for k, v in self.atol.items()})
         object.__setattr__(self, "atol", atol)
+        if self.method == "rk4" and self.h > self.max_step:  # the integrator would cut h to max_step
+            raise ParameterError(f"h = {self.h:g} s is invalid with method 'rk4': its steps are capped at "
+                                 f"max_step = {self.max_step:g} s, so allowed is h <= max_step (or raise "
+                                 "max_step)")
         if self.settle >= self.duration:
             raise ParameterError(f"settle = {self.settle:g} s is invalid: allowed is 0 <= settle < "
                                  f"duration = {self.duration:g} s")
@@ -87,11 +136,28 @@ class _SettingsBase:
                 f"sample_rate = {self.sample_rate:g} Hz is invalid: the sampled window "
                 f"(duration - settle = {self.duration - self.settle:g} s) must hold at least 2 "
                 f"samples, so allowed is sample_rate >= {2 / (self.duration - self.settle):g} Hz")
-        if n > MAX_SAMPLES:
-            raise ParameterError(
-                f"sample_rate = {self.sample_rate:g} Hz is invalid: {n} samples exceed the limit "
-                f"of {MAX_SAMPLES}; allowed is sample_rate <= "
-                f"{MAX_SAMPLES / (self.duration - self.settle):g} Hz for this window")
+        self.check_memory(int(FIELDS_Z_MIN), least=True)  # the exact check runs with Z (simulate)
+
+    def memory_bytes(self, Z: int) -> int:
+        """The memory a run of ``Z`` rollers needs with these settings [bytes] (MEMORY_ENV)."""
+        return self.n_samples * bytes_per_sample(Z)
+
+    def check_memory(self, Z: int, least: bool = False) -> None:
+        """Refuse, before a run, one whose samples would not fit the memory limit (``least``: Z is
+        the fewest rollers a model may have, the message says so)."""
+        need = self.memory_bytes(Z)
+        limit, source = memory_limit()
+        if need <= limit:
+            return
+        window = self.duration - self.settle
+        rate = limit / bytes_per_sample(Z) / window
+        gib = 2.0**30
+        raise ParameterError(
+            f"sample_rate = {self.sample_rate:g} Hz is invalid for this window: {self.n_samples} samples "
+            f"over duration - settle = {window:g} s need {'at least' if least else 'about'} "
+            f"{need / gib:.3g} GiB of memory ({Z} rollers{', the fewest' if least else ''}), "
+            f"more than the limit of {limit / gib:.3g} GiB ({source}); allowed is "
+            f"sample_rate <= {rate:.4g} Hz, or a shorter window (duration, settle)")
 
     @property
     def n_samples(self) -> int:

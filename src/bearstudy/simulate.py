@@ -62,6 +62,7 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
     from . import kernels as K
     from .equilibrium import equilibrium_state, zero_state
 
+    settings.check_memory(params.Z)  # before the start state: refuse what cannot fit (issue 12)
     p = params.to_array()
     if y0 is None:
         y0 = equilibrium_state(params) if settings.initial == "equilibrium" else zero_state(params)
@@ -141,6 +142,15 @@ def simulate(params: Params | None = None, settings: SolverSettings | None = Non
     ``simulate(speed=3000, load=20, gravity=1, duration=0.5, method="dop853")``.
     """
     start = time.perf_counter()
+    from .params import _ParamsBase  # Params and any regenerated from FIELDS
+    from .settings import _SettingsBase
+
+    if not isinstance(params, (_ParamsBase, type(None))):
+        raise ParameterError(f"params = {params!r} is invalid: allowed is a bearstudy.Params (e.g. "
+                             "Params.from_dict({...})) or None; single values go as keywords")
+    if not isinstance(settings, (_SettingsBase, type(None))):
+        raise ParameterError(f"settings = {settings!r} is invalid: allowed is a bearstudy.SolverSettings "
+                             "or None; single settings go as keywords")
     params = params or Params()
     settings = settings or SolverSettings()
     p_over = {k: v for k, v in overrides.items() if k in FIELDS or k == "variant"}
