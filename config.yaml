@@ -53,11 +53,16 @@ studies:
   # bearing (variant 'engineering': clearance, contact and pocket damping, ring weight, constant
   # load; docs/model.md) under each ISO 5753-1 clearance group, from a light load (the shaft's own
   # 71 N weight comes on top) to 1000 N, at three speeds.  60 runs of ~4.5 s each on one core.
+  # From a zero start: the equilibrium solve with clearance does not converge at 2 of the 60 points
+  # (CN at 10 N and 1000 r/min, 30 N and 6000 r/min: residual 9.5 and 11.9 N); with damping a
+  # zero start settles within 40 ms (docs/model.md) and the 0.1 s discarded cover it (where both
+  # starts run: RMS within 3 %, slips alike to 4 digits).
   clearance:
     description: >
       Issue 9: clearance groups x loads x speeds; the load zone against Harris' rigid-ring
       solution, and the slip against load and speed.  Loads spaced by ~x3 (the zone and the slip
       respond to load ratios); speeds a third of, equal to and twice the paper's 3000 r/min.
+    solver: {initial: zero}
     grid:
       clearance: [C2, CN, C3, C4]
       load: [10, 30, 100, 300, 1000]
