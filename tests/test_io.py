@@ -277,3 +277,20 @@ def test_workflow_written_stores_open_plainly_without_warning(tmp_path):
     for log in (work / "results" / "logs" / "simulate" / "validation").glob("*.log"):
         text = log.read_text()  # the job's log: its lines, no progress-bar frames
         assert "status ok" in text and "\r" not in text and "sim s" not in text
+
+
+def test_an_interrupt_between_the_renames_puts_the_previous_result_back(ds, tmp_path, monkeypatch):
+    """Ctrl-C (or an error) after the previous result was moved aside: it is moved back at once."""
+    path = write_result(ds.assign_attrs(title="previous"), tmp_path / "run.zarr")
+    real = os.replace
+
+    def interrupted(src, dst):
+        if Path(dst) == path and ".tmp-" in Path(src).name:
+            raise KeyboardInterrupt
+        return real(src, dst)
+
+    monkeypatch.setattr(os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_result(ds, path)
+    monkeypatch.undo()
+    assert open_result(path).attrs["title"] == "previous" and not list(tmp_path.glob(".run.zarr.*"))

@@ -9,6 +9,7 @@ tables (``params.FIELDS``, ``settings.SOLVER_FIELDS``): their unit, long name, d
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from importlib.metadata import version
@@ -276,6 +277,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.debug:
             raise
         print(f"bearstudy: simulation failed: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except BrokenPipeError:  # the reader of stdout went away (| head): no message, no second error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
     except OSError as exc:  # a file of the command (modes --csv, ...) could not be written or read
         if args.debug:

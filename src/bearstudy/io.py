@@ -230,7 +230,11 @@ def write_result(ds: xr.Dataset, path: str | os.PathLike) -> Path:
                                   "replace it (remove it or choose another output path)")
             old = path.with_name(f".{path.name}.old-{os.getpid()}-{uuid.uuid4().hex[:8]}")
             os.replace(path, old)
-            os.replace(tmp, path)  # a kill before this line: the next write or open restores old
+            try:
+                os.replace(tmp, path)  # SIGKILL before this line: the next write or open restores old
+            except BaseException:  # an error or Ctrl-C in between: the previous result goes back now
+                os.replace(old, path)
+                raise
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(tmp, path)
