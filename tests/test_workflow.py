@@ -4,6 +4,7 @@ its lint, its config validation, and the notebook against its results."""
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 from pathlib import Path
@@ -139,9 +140,11 @@ def test_rerun_semantics(tiny_run, tmp_path, monkeypatch):
     plots.write_text(original)
     assert planned_jobs(snakemake(work, "-n")) == {}
     script = work / "workflow" / "scripts" / "plot_figure.py"
+    stat = script.stat()
     script.write_text(script.read_text() + "# a comment: the code changed\n")
-    assert planned_figures(snakemake(work, "-n")) == set(FIGURES)
+    assert planned_figures(snakemake(work, "-n")) == set(FIGURES)  # scripts: by their mtime
     script.write_text(script.read_text().replace("# a comment: the code changed\n", ""))
+    os.utime(script, ns=(stat.st_atime_ns, stat.st_mtime_ns))
 
     cfg = tiny_config()
     cfg["studies"]["gravity"]["grid"]["gravity"].append(3.0)
@@ -251,8 +254,6 @@ def test_notebook_runs_against_the_results(tiny_run):
     from nbclient import NotebookClient
 
     nb = nbformat.read(ROOT / "notebooks" / "explore.ipynb", as_version=4)
-    import os
-
     os.environ["BEARSTUDY_RESULTS"] = str(tiny_run / "results")
     try:
         NotebookClient(nb, timeout=300, kernel_name="python3",

@@ -132,22 +132,26 @@ def _relative_imports(node: ast.ImportFrom) -> Imports:
 
 
 @functools.cache
-def _module_tree(module: str, root: Path) -> tuple[str, dict[str, list[ast.AST]], Imports]:
-    """A bearstudy module's source, its top-level definitions by name, and its relative imports
-    (read, not imported: no matplotlib at parse time)."""
+def _module_tree(module: str, root: Path) -> tuple[dict[str, list[tuple[str, ast.AST]]], Imports]:
+    """A bearstudy module's top-level definitions by name (their text and node) and its relative
+    imports (read, not imported: no matplotlib at parse time)."""
     source = (root / f"{module}.py").read_text()
-    defs: dict[str, list[ast.AST]] = {}
+    lines = source.splitlines(keepends=True)
+    defs: dict[str, list[tuple[str, ast.AST]]] = {}
     imports: Imports = {}
-    for node in ast.parse(source).body:
+    for node in ast.parse(source).body:  # the node's text, as ast.get_source_segment gives it
+        end = lines[node.end_lineno - 1].encode()[:node.end_col_offset].decode()
+        text = "".join(lines[node.lineno - 1:node.end_lineno - 1]) + end if node.end_lineno > node.lineno else (
+            lines[node.lineno - 1].encode()[node.col_offset:node.end_col_offset].decode())
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
-            defs.setdefault(node.name, []).append(node)
+            defs.setdefault(node.name, []).append((text, node))
         elif isinstance(node, ast.Assign | ast.AnnAssign | ast.AugAssign):
             targets = node.targets if isinstance(node, ast.Assign) else [node.target]
             for name in {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}:
-                defs.setdefault(name, []).append(node)
+                defs.setdefault(name, []).append((text, node))
         elif isinstance(node, ast.ImportFrom):
             imports.update(_relative_imports(node))
-    return source, defs, imports
+    return defs, imports
 
 
 def code_hash(name: str) -> str:
@@ -165,12 +169,12 @@ def code_hash(name: str) -> str:
             continue
         seen.add(key)
         module, attr = key
-        source, defs, imports = _module_tree(module, SOURCE)
+        defs, imports = _module_tree(module, SOURCE)
         if attr in imports and imports[attr][1] is not None:
             todo.append(imports[attr])
             continue
-        for node in defs.get(attr, []):
-            parts.append(f"{module}:{ast.get_source_segment(source, node, padded=True)}")
+        for text, node in defs.get(attr, []):
+            parts.append(f"{module}:{text}")
             local = dict(imports)
             for sub in ast.walk(node):
                 if isinstance(sub, ast.ImportFrom):
