@@ -320,3 +320,14 @@ def test_value_labels_are_short_wildcards_and_one_per_value(values):
     labels = [value_label(v) for v in values]
     assert all(WILDCARD.fullmatch(lab) and len(lab) <= 25 for lab in labels)
     assert len(set(labels)) == len({float(v) for v in values})
+
+
+def test_the_planner_applies_the_memory_guard_with_each_cases_rollers(monkeypatch):
+    cfg = tiny()
+    cfg["causes"].append({"name": "many", "set": {"Z": 17},
+                          "solver": {"duration": 0.06, "settle": 0.01, "sample_rate": 2e5}})
+    plan(cfg)
+    monkeypatch.setenv("BEARSTUDY_MAX_MEMORY", "30M")  # 10000 samples: 26 MiB at Z = 13, 33 at 17
+    with pytest.raises(ConfigError, match=r"causes\[3\]\.solver: sample_rate = 200000 Hz is invalid for "
+                       r"this window: .*\(17 rollers\)"):
+        plan(cfg)

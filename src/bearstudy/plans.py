@@ -124,6 +124,14 @@ def _check_solver(path: str, values: dict[str, Any]) -> SolverSettings:
         raise ConfigError(f"{path}: {err}") from None
 
 
+def _check_memory(path: str, settings: SolverSettings, params: P.Params) -> None:
+    """The memory guard with the case's own number of rollers (issue 12)."""
+    try:
+        settings.check_memory(params.Z)
+    except ParameterError as err:
+        raise ConfigError(f"{path}: {err}") from None
+
+
 def _check_grid(path: str, grid: dict[str, Any], required: tuple[str, ...]) -> dict[str, list[float]]:
     out: dict[str, list[float]] = {}
     for key in required:
@@ -208,7 +216,7 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
             raise ConfigError(f"studies.{name}.base.variant is invalid here: list the variants under "
                               f"'variants' (or studies.{name}.variants)")
         solver = {**common_solver, **_check_mapping(f"studies.{name}.solver", scfg.get("solver"))}
-        _check_solver(f"studies.{name}.solver", solver)
+        settings = _check_solver(f"studies.{name}.solver", solver)
         grid = _check_grid(f"studies.{name}.grid", _check_mapping(f"studies.{name}.grid",
                                                                   scfg.get("grid")), required)
         study = Study(name, study_dims(name))
@@ -217,7 +225,7 @@ def plan(config: Mapping[str, Any]) -> dict[str, Study]:
         for variant in study_variants:
             for point in points:
                 values = {**base, **point, "variant": variant}
-                _check_params(f"studies.{name}", values)
+                _check_memory(f"studies.{name}.solver", settings, _check_params(f"studies.{name}", values))
                 label = "_".join(f"{k}{point_label(k, v)}" for k, v in point.items()) or "base"
                 case = Case(name, f"{variant}_{label}", {"variant": variant, **point}, values, solver,
                             tolerate_divergence=variant not in OWN_VARIANTS)
@@ -246,9 +254,9 @@ def _plan_causes(config, common_params, common_solver, validation_cfg) -> Study:
         if name in study.cases:
             raise ConfigError(f"{path}.name = {name!r} is invalid: the names must be unique")
         values = {"variant": "consistent", **base, **_check_mapping(f"{path}.set", item.get("set"))}
-        _check_params(f"{path}.set", values)
+        params = _check_params(f"{path}.set", values)
         solver = {**common_solver, **_check_mapping(f"{path}.solver", item.get("solver"))}
-        _check_solver(f"{path}.solver", solver)
+        _check_memory(f"{path}.solver", _check_solver(f"{path}.solver", solver), params)
         study.cases[name] = Case(CAUSES, name, {"cause": name}, values, solver, True,
                                  str(item.get("description", "")))
     return study
