@@ -36,5 +36,8 @@ def kurtosis(x: np.ndarray, axis: int = -1) -> np.ndarray:
 
 
 def slip_rate(pure: float, actual: np.ndarray) -> np.ndarray:
-    """Eqs 30 and 32: (pure - actual) / pure in percent."""
+    """Eqs 30 and 32: (pure - actual) / pure in percent; NaN without rotation (pure = 0: no
+    rolling speed to slip from, issue 12)."""
+    if pure == 0:
+        return np.asarray(actual, dtype=float) * np.nan
     return (pure - actual) / pure * 100.0
