@@ -200,8 +200,9 @@ def test_full_disk_is_one_line_and_leaves_nothing(tmp_path, capsys):
     _mount_tmpfs(small, "size=256k")
     try:
         assert main(["simulate", "--duration", "0.012", "--settle", "0.002", "--sample-rate", "200000",
-                     "--no-progress", "--out", str(small / "run.zarr")]) == 1
-        _one_error_line(capsys, str(small / "run.zarr"), "No space left on device", "nothing was written")
+                     "--no-progress", "--out", str(small / "new" / "run.zarr")]) == 1
+        _one_error_line(capsys, str(small / "new" / "run.zarr"), "No space left on device",
+                        "nothing was written")
         assert list(small.iterdir()) == []
     finally:
         subprocess.run(["umount", str(small)], check=True)

@@ -212,6 +212,8 @@ def write_result(ds: xr.Dataset, path: str | os.PathLike) -> Path:
 
     path = check_target(path)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}")
+    made = [d for d in (path.parent, *path.parent.parents) if not d.exists()]  # removed on failure
+    done = False
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         sweep_stale(path)
@@ -238,6 +240,7 @@ def write_result(ds: xr.Dataset, path: str | os.PathLike) -> Path:
             shutil.rmtree(old, ignore_errors=True)
         else:
             os.replace(tmp, path)
+        done = True
     except ResultError:
         raise
     except OSError as exc:
@@ -248,6 +251,9 @@ def write_result(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+        for folder in made if not done else ():  # the folders this write made, if still empty
+            with contextlib.suppress(OSError):
+                folder.rmdir()
     return path
 
 
