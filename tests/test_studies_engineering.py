@@ -214,6 +214,10 @@ def synthetic_defects(amplitude=1.0, floor=0.01):
         amp[0, i, :, k, 0] = amplitude
         peak[0, i, :, k, 0] = f_line[k] * 1.001
     L = ("variant", "defect", "defect_width")
+    # the healthy signal: a 5 kHz resonance modulated by 1 % at BPFO and at BPFI
+    t = np.arange(10000) / 20000.0
+    healthy = (1 + 0.01 * np.cos(2 * np.pi * 267.3 * t) + 0.01 * np.cos(2 * np.pi * 382.7 * t)) * np.sin(
+        2 * np.pi * 5000 * t)
     dev = (peak / (f_line[:, None] * np.arange(1, 4)) - 1) * 100
     ds = xr.Dataset({
         "envelope_spectrum": (L + ("envelope_frequency",), spec),
@@ -224,9 +228,12 @@ def synthetic_defects(amplitude=1.0, floor=0.01):
         "line_frequency_kinematic": (L + ("line",), np.broadcast_to(f_line, (1, 3, 2, 5))),
         "line_frequency_effective": (L + ("line",), np.broadcast_to(f_line, (1, 3, 2, 5))),
         "envelope_resolution": (L, np.full((1, 3, 2), 2.0)),
+        "envelope_band_low": (L, np.full((1, 3, 2), 4000.0)),
+        "envelope_band_high": (L, np.full((1, 3, 2), 6000.0)),
+        "ax_o": (L + ("time",), np.broadcast_to(healthy, (1, 3, 2, t.size))),
         "kurtosis": (L + ("signal",), np.full((1, 3, 2, 1), 3.0)),
     }, coords={"variant": ["engineering"], "defect": kinds, "defect_width": widths, "line": lines,
-               "harmonic": [1, 2, 3], "envelope_frequency": freq, "signal": ["ax_o"]})
+               "harmonic": [1, 2, 3], "envelope_frequency": freq, "signal": ["ax_o"], "time": t})
     ds["line_prominence"] = xr.DataArray(
         [[[[E.prominence(spec[0, i, j], freq, f, amp[0, i, j, k, 0]) for k, f in enumerate(f_line)]
            for j in range(2)] for i in range(3)]], dims=L + ("line",))
@@ -238,9 +245,10 @@ def test_defect_frequency_table_and_prominence_rule():
     assert list(df["defect"]) == ["outer", "outer", "inner", "inner"]
     assert list(df["line"]) == ["BPFO", "BPFO", "BPFI", "BPFI"]
     np.testing.assert_allclose(df["vs effective [%]"], 0.1)
-    assert set(df["verdict"]) == {"stands out"} and (df["healthy amplitude"] == 0.01).all()
+    np.testing.assert_allclose(df["healthy amplitude"], 0.01, rtol=0.2)  # read in the same band
+    assert set(df["verdict"]) == {"stands out"} and (df["contrast"] > 50).all()
     buried = E.defect_frequencies(synthetic_defects(amplitude=0.02))
-    assert set(buried["verdict"]) == {"buried"}
+    assert set(buried["verdict"]) == {"buried"} and (buried["contrast"] < E.CONTRAST).all()
 
 
 def test_report_sections_render_without_missing_numbers():

@@ -133,9 +133,11 @@ ENVELOPE_SIGNAL = "ax_o"
 #: The stored envelope spectrum's upper end [Hz]: 3 harmonics of BPFI (383 Hz at 3000 r/min) and
 #: their sidebands.  The same for every case, so that the spectra share one frequency axis.
 SPECTRUM_MAX = 1500.0
-#: A line "stands out" when its amplitude is at least this multiple of the median envelope
-#: spectrum over 0.5 f ... 1.5 f around it (its prominence).
-PROMINENCE = 3.0
+#: A defect's line "stands out" when its envelope amplitude is at least this multiple of the
+#: healthy bearing's at the same frequency, read in the same band (its contrast): a healthy bearing
+#: with clearance has lines of its own (the roller passes vary its compliance), so a line's height
+#: alone does not tell a defect.
+CONTRAST = 3.0
 
 
 def prominence(spectrum: np.ndarray, freq: np.ndarray, f: float, amplitude: float) -> float:
@@ -145,6 +147,19 @@ def prominence(spectrum: np.ndarray, freq: np.ndarray, f: float, amplitude: floa
         return math.nan
     floor = float(np.median(spectrum[sel]))
     return amplitude / floor if floor > 0 else math.nan
+
+
+def healthy_amplitude(healthy: xr.DataArray, band: tuple[float, float], f: float) -> float:
+    """The envelope amplitude of the healthy bearing's signal ``healthy`` (over time) at ``f``
+    [Hz], band-passed in ``band`` [Hz] and read as the defect's line is (``envelope``)."""
+    from . import envelope as V
+
+    x = np.asarray(healthy.values, dtype=float)
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(band)) and np.isfinite(f)):
+        return math.nan
+    fs = 1.0 / float(np.diff(healthy["time"].values).mean())
+    spec = V.envelope_spectrum(x, fs, band)
+    return V.peak_near(spec, f, V.half_width(spec, f))[0]
 
 
 def defect_envelope(run: xr.Dataset) -> xr.Dataset:
@@ -286,7 +301,8 @@ def loaded_unloaded_slip(ds: xr.Dataset) -> pd.DataFrame:
 def defect_frequencies(ds: xr.Dataset) -> pd.DataFrame:
     """Per defect kind and width: the defect's line, its kinematic and effective frequency, the
     detected envelope peak, the deviations in %, the amplitude and prominence of the line, the
-    healthy bearing's amplitude at the same line, and whether the line stands out (PROMINENCE)."""
+    healthy bearing's amplitude at the same frequency in the same band, their ratio (the
+    contrast), and whether the line stands out (CONTRAST)."""
     rows = []
     widths = ds["defect_width"].values
     for variant in ds["variant"].values:
@@ -301,9 +317,12 @@ def defect_frequencies(ds: xr.Dataset) -> pd.DataFrame:
                 amp = float(fund["envelope_amplitude"])
                 prom = float(run["line_prominence"])
                 h_amp = math.nan
-                if healthy is not None:
-                    h_amp = float(healthy["envelope_amplitude"].sel(defect_width=w, line=line, harmonic=1))
-                ok = None if not np.isfinite(prom) else prom >= PROMINENCE
+                if healthy is not None and ENVELOPE_SIGNAL in ds:
+                    band = (float(run["envelope_band_low"]), float(run["envelope_band_high"]))
+                    h_amp = healthy_amplitude(healthy[ENVELOPE_SIGNAL].sel(defect_width=w), band,
+                                              float(run["line_frequency_effective"]))
+                contrast = amp / h_amp if np.isfinite(h_amp) and h_amp > 0 else math.nan
+                ok = None if not np.isfinite(contrast) else contrast >= CONTRAST
                 rows.append({
                     "variant": str(variant), "defect": str(kind), "width [mm]": float(w) * 1e3,
                     "line": line.upper(), "kinematic [Hz]": float(run["line_frequency_kinematic"]),
@@ -312,7 +331,7 @@ def defect_frequencies(ds: xr.Dataset) -> pd.DataFrame:
                     "vs kinematic [%]": float(fund["peak_deviation_kinematic"]),
                     "vs effective [%]": float(fund["peak_deviation_effective"]),
                     "resolution [Hz]": float(run["envelope_resolution"]),
-                    "amplitude": amp, "healthy amplitude": h_amp,
+                    "amplitude": amp, "healthy amplitude": h_amp, "contrast": contrast,
                     "prominence": prom, "kurtosis": float(ds["kurtosis"].sel(
                         variant=variant, defect=kind, defect_width=w, signal=ENVELOPE_SIGNAL)),
                     "verdict": "undetermined" if ok is None else ("stands out" if ok else "buried")})

@@ -152,8 +152,10 @@ def defects_section(ds: xr.Dataset, number: int) -> list[str]:
         "Butterworth band-pass, Hilbert envelope, Hann-windowed spectrum); the detected peak is the "
         "largest envelope amplitude within max(1 bin, 1 %) of the effective line (the run's own mean "
         "cage and spin speeds: the slip is in it), the kinematic line from the geometry (Harris). "
-        f"Rule: a line **stands out** when its amplitude is at least {E.PROMINENCE:g} x the median "
-        "envelope spectrum from 0.5 f to 1.5 f (its prominence).\n")
+        f"Rule: a defect's line **stands out** when its amplitude is at least {E.CONTRAST:g} x the "
+        "healthy bearing's at the same frequency, read in the same band (the contrast; a healthy "
+        "bearing with clearance has a BPFO line of its own). The prominence is the line over the "
+        "median envelope spectrum from 0.5 f to 1.5 f.\n")
     df = E.defect_frequencies(ds)
     if df.empty:
         return out + ["No defect case in this study.\n"]
@@ -166,7 +168,8 @@ def defects_section(ds: xr.Dataset, number: int) -> list[str]:
         "vs kinematic": df["vs kinematic [%]"].map(lambda x: "n/a" if not np.isfinite(x) else f"{x:+.3f} %"),
         "vs effective": df["vs effective [%]"].map(lambda x: "n/a" if not np.isfinite(x) else f"{x:+.3f} %"),
         "amplitude [m s-2]": df["amplitude"].map(lambda x: fmt(x, 3)),
-        "healthy [m s-2]": df["healthy amplitude"].map(lambda x: fmt(x, 3)),
+        "healthy, same band [m s-2]": df["healthy amplitude"].map(lambda x: fmt(x, 3)),
+        "contrast": df["contrast"].map(lambda x: fmt(x, 3)),
         "prominence": df["prominence"].map(lambda x: fmt(x, 3)),
         "kurtosis": df["kurtosis"].map(lambda x: fmt(x, 3)),
         "verdict": df["verdict"]})
