@@ -135,13 +135,23 @@ def _solve_with_clearance(params: Params, y: np.ndarray, t: float = 0.0) -> np.n
     F_m = params.m * params.r_m * params.cage_pure**2  # Eq 6
     F_seat = F_load + float(np.sum(np.clip(params.m * g * sb - F_m, 0.0, None) * sb))
     force_scale = max(abs(F_load), params.m * g, 1e-3)
+    attempts = []
     for F_guess in dict.fromkeys((F_seat, F_load)):  # the second guess only when they differ
         q_max = 4.08 * abs(F_guess) / Z
         delta = (q_max / params.k_i) ** 0.9 + (q_max / params.k_o) ** 0.9
         u0 = np.array([0.0, rel * y_o - np.sign(F_guess) * (delta + 2 * gap), 0.0, y_o]) / _LENGTH
-        # dogbox: with one or two rollers loaded the sideways direction is nearly neutral, and trf
-        # and lm were seen to stop short there (light loads, C4); dogbox solved every case tried
-        sol = least_squares(residual, u0, method="dogbox", x_scale=1.0, xtol=1e-15, ftol=1e-15,
+        attempts.append((u0, "dogbox"))
+        # where one or two rollers carry the load the sideways direction is nearly neutral and a
+        # solver can stop short of the second roller's contact: start beside the load line too
+        for side in (1.0, -1.0):
+            shifted = u0.copy()
+            shifted[0] = side * (delta + 2 * gap) / _LENGTH
+            attempts.append((shifted, "dogbox"))
+        attempts.append((u0, "trf"))
+    for u0, method in attempts:
+        # dogbox first: trf and lm were seen to stop short where the sideways direction is
+        # nearly neutral (light loads, C4)
+        sol = least_squares(residual, u0, method=method, x_scale=1.0, xtol=1e-15, ftol=1e-15,
                             gtol=1e-15, max_nfev=2000)
         r = residual(sol.x)
         K.rhs(t, work, p, dydt)
