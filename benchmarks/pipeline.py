@@ -1,10 +1,15 @@
 """Benchmark: the whole reproduction (``snakemake -j2`` on config.yaml) from a fresh copy of the
-workflow with a cold numba cache, and its per-rule breakdown from snakemake's benchmark files.
+workflow with a cold numba cache, and its per-rule breakdown from snakemake's benchmark files;
+then, for the simulate jobs, how much of each job's time is integration (``wall_time_integrate``
+in its store against the job's benchmark file) and how much is outside it (process start,
+imports, equilibrium start, observation, store writing).
 
     .venv/bin/python benchmarks/pipeline.py                 # the full default config
     .venv/bin/python benchmarks/pipeline.py --config .test/config.yaml --warm
+    .venv/bin/python benchmarks/pipeline.py --target results/load_speed.zarr --warm-cache
 
-Target (issue 3): the full default run in at most 10 minutes on 2 cores, cache cold.
+Targets: the full default run in at most 45 minutes on 2 cores, cache cold (issue 13); at most
+20 % of the simulate jobs' time outside integration over a study (issue 11).
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
 
 def run(work: Path, jobs: int, config: str, env: dict[str, str], *extra: str) -> float:
     start = time.perf_counter()
-    proc = subprocess.run([SNAKEMAKE, f"-j{jobs}", "--configfile", config, *extra], cwd=work, env=env,
+    proc = subprocess.run([SNAKEMAKE, f"-j{jobs}", *extra, "--configfile", config], cwd=work, env=env,
                           capture_output=True, text=True)
     wall = time.perf_counter() - start
     if proc.returncode != 0:
@@ -45,19 +50,60 @@ def breakdown(work: Path) -> pd.DataFrame:
     return table.sort_values("total", ascending=False)
 
 
+def integration_share(work: Path) -> pd.DataFrame:
+    """Per simulate job: its benchmark wall (s) and the integration wall recorded in its store."""
+    import zarr
+
+    rows = []
+    bench = work / "results" / "benchmarks" / "simulate"
+    for tsv in bench.rglob("*.tsv"):
+        study, case = tsv.parent.name, tsv.stem
+        store = work / "results" / "runs" / study / f"{case}.zarr"
+        if not store.exists():
+            continue
+        attrs = zarr.open_group(store, mode="r").attrs
+        rows.append({"study": study, "case": case, "job": float(pd.read_csv(tsv, sep="\t")["s"].iloc[-1]),
+                     "integrate": float(attrs.get("wall_time_integrate", float("nan"))),
+                     "status": attrs.get("status", "?")})
+    df = pd.DataFrame(rows)
+    if not df.empty:
+        df["outside"] = df["job"] - df["integrate"].fillna(0.0)
+    return df
+
+
+def print_share(df: pd.DataFrame) -> None:
+    if df.empty:
+        print("no simulate jobs with a store")
+        return
+    print(f"\n{'study':<14}{'jobs':>6}{'job s':>9}{'integrate s':>13}{'outside s':>11}{'outside %':>11}"
+          f"{'outside/job s':>15}")
+    for study, g in [*df.groupby("study"), ("all", df)]:
+        job, integ = g["job"].sum(), g["integrate"].fillna(0.0).sum()
+        print(f"{study:<14}{len(g):>6}{job:>9.1f}{integ:>13.1f}{job - integ:>11.1f}"
+              f"{100 * (job - integ) / job:>10.0f}%{(job - integ) / len(g):>15.2f}")
+    slow = df.sort_values("job", ascending=False).head(3)
+    print("slowest jobs: " + "; ".join(f"{r.study}/{r.case} {r.job:.1f} s ({r.status})"
+                                       for r in slow.itertuples()))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--config", default="config.yaml")
     ap.add_argument("--warm", action="store_true", help="then rerun everything with the cache warm")
     ap.add_argument("--keep", action="store_true", help="keep the work directory")
+    ap.add_argument("--target", nargs="*", default=[], help="snakemake targets (default: all)")
+    ap.add_argument("--warm-cache", action="store_true",
+                    help="use the checkout's numba cache (the per-job shares of a warm machine)")
     args = ap.parse_args()
     work = Path(tempfile.mkdtemp(prefix="bearstudy-bench-"))
     for name in ("Snakefile", "config.yaml", "workflow", ".test"):
         src = ROOT / name
         (shutil.copytree if src.is_dir() else shutil.copy2)(src, work / name)
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(work / "numba-cache")}  # cold: an empty cache
-    cold = run(work, args.jobs, args.config, env)
+    env = dict(os.environ)
+    if not args.warm_cache:
+        env["NUMBA_CACHE_DIR"] = str(work / "numba-cache")  # cold: an empty cache
+    cold = run(work, args.jobs, args.config, env, *args.target)
     table = breakdown(work)
     n_jobs = int(table["jobs"].sum())
     print(f"config {args.config}, -j{args.jobs}, {os.cpu_count()} cores: {n_jobs} jobs")
@@ -65,10 +111,12 @@ def main() -> None:
     for rule, row in table.iterrows():
         print(f"{rule:<18}{int(row.jobs):>6}{row.total:>10.1f}{row['mean']:>9.2f}{row['max']:>9.2f}")
     busy = float(table["total"].sum())
-    print(f"total wall, numba cache cold: {cold:.1f} s ({cold / 60:.2f} min); job time summed "
+    cache = "warm" if args.warm_cache else "cold"
+    print(f"total wall, numba cache {cache}: {cold:.1f} s ({cold / 60:.2f} min); job time summed "
           f"{busy:.1f} s = {busy / cold:.2f} x the wall (of {args.jobs} possible)")
+    print_share(integration_share(work))
     if args.warm:
-        warm = run(work, args.jobs, args.config, env, "--forceall")
+        warm = run(work, args.jobs, args.config, env, "--forceall", *args.target)
         print(f"total wall, numba cache warm (--forceall): {warm:.1f} s; cold/warm = {cold / warm:.2f}")
     if args.keep:
         print(f"kept {work}")

@@ -3,17 +3,26 @@
 Prints, for each method at the default tolerances and 100x tighter: wall time per simulated
 second, steps, RHS calls, the integrator's own share of the time, and the metric errors against
 a converged run; then the ratio against scipy.integrate.solve_ivp (RK45, same tolerances) with
-a NumPy RHS and with the jitted RHS on a short horizon; then the time from process start to the
-first integration step with numba's cache warm.
+a NumPy RHS and with the jitted RHS on a short horizon; then, in fresh processes with numba's
+cache warm, the CLI's time from process start to the first integration step, how long Ctrl-C
+takes to stop a run, and how long a run whose step collapses takes to fail.
 
-    python benchmarks/speed.py [--duration 0.5] [--settle 0.1]
+Overhead = integration wall / (RHS calls x bare RHS time), the bare RHS time measured in a jitted
+loop (best of 5) at one state, as before (``1 state``), and cycling over the states the run
+itself visits (``run states``: the RHS's branches and libm's sin/cos see varying arguments, as
+inside a run); the integration wall is the best of ``--repeat`` runs.
+
+    python benchmarks/speed.py [--duration 0.5] [--settle 0.1] [--repeat 2] [--only processes]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -38,23 +47,102 @@ def _rhs_loop(p, y, out, n):
         K.rhs(0.0, y, p, out)
 
 
-def ns_per_rhs(p, y, n=200_000):
-    """Seconds per RHS call inside jitted code (no Python call overhead)."""
+@njit
+def _rhs_states_loop(p, states, out, n):
+    for k in range(n):
+        K.rhs(0.0, states[k % states.shape[0]], p, out)
+
+
+def ns_per_rhs(p, y, n=200_000, repeat=5):
+    """Seconds per RHS call inside jitted code (no Python call overhead) at one state, best of
+    ``repeat``."""
     out = np.empty_like(y)
     _rhs_loop(p, y, out, 10)
-    t0 = time.perf_counter()
-    _rhs_loop(p, y, out, n)
-    return (time.perf_counter() - t0) / n
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        _rhs_loop(p, y, out, n)
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
 
 
-def metrics(params, settings):
-    t0 = time.perf_counter()
-    times, states, stats = integrate(params, settings)
-    wall = time.perf_counter() - t0
+def ns_per_rhs_states(p, states, n=200_000, repeat=5):
+    """Seconds per RHS call inside jitted code, cycling over ``states`` (a run's samples)."""
+    states = np.ascontiguousarray(states)
+    out = np.empty(states.shape[1])
+    _rhs_states_loop(p, states, out, 10)
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        _rhs_states_loop(p, states, out, n)
+        best = min(best, (time.perf_counter() - t0) / n)
+    return best
+
+
+def metrics(params, settings, repeat=1):
+    """Headline metrics of one run; its counters with ``wall_time_integrate`` the best of
+    ``repeat`` runs; its sampled states."""
+    best = np.inf
+    for _ in range(repeat):
+        times, states, stats = integrate(params, settings)
+        best = min(best, stats["wall_time_integrate"])
+    stats["wall_time_integrate"] = best
     ds = build_dataset(params, settings, times, states, stats)
     m = np.array([float(ds.ptp.sel(signal="ax_o")), float(ds.rms.sel(signal="ax_o")),
                   float(ds.roller_slip_rate), float(ds.cage_slip_rate)])
-    return m, stats, wall
+    return m, stats, best, states
+
+
+# ---------------------------------------------------------------- fresh processes (warm cache)
+_FIRST_STEP = """
+import sys, time
+from bearstudy import integrators as I
+_solve = I.solve
+def solve(*args):
+    if not getattr(solve, "seen", False):
+        solve.seen = True
+        print("FIRST_STEP", time.time(), flush=True)
+    return _solve(*args)
+I.solve = solve
+from bearstudy.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def _cli(args, tmp):
+    return [sys.executable, "-c", _FIRST_STEP, "simulate", "--no-progress", "--settle", "0",
+            "--out", os.path.join(tmp, "run.zarr"), *args]
+
+
+def first_step_time(tmp, repeat=3):
+    """Process start (Popen) to the first call of the integrator, CLI ``simulate``; best of N."""
+    best = np.inf
+    for _ in range(repeat + 1):  # the first run warms the OS file cache
+        t0 = time.time()
+        out = subprocess.run(_cli(["--duration", "1e-3", "--sample-rate", "1e5"], tmp),
+                             capture_output=True, text=True)
+        line = next(x for x in out.stdout.splitlines() if x.startswith("FIRST_STEP"))
+        best = min(best, float(line.split()[1]) - t0)
+    return best
+
+
+def ctrl_c_time(tmp, extra=(), settle=1.0):
+    """SIGINT 1 s into the integration of a 100 s run: seconds to exit, exit status, stderr lines."""
+    proc = subprocess.Popen(_cli(["--duration", "100", *extra], tmp), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    proc.stdout.readline()
+    time.sleep(settle)
+    t0 = time.perf_counter()
+    os.kill(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    return time.perf_counter() - t0, proc.returncode, len(err.strip().splitlines())
+
+
+def collapse_time(tmp, args):
+    """Wall of a CLI run that fails (process start to exit), its status and message."""
+    t0 = time.perf_counter()
+    out = subprocess.run(_cli(args, tmp), capture_output=True, text=True)
+    return time.perf_counter() - t0, out.returncode, out.stderr.strip()
 
 
 def main() -> None:
@@ -62,32 +150,45 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=0.5)
     ap.add_argument("--settle", type=float, default=0.1)
     ap.add_argument("--scipy-horizon", type=float, default=2e-3)
+    ap.add_argument("--repeat", type=int, default=2, help="runs per setting, the best wall is kept")
+    ap.add_argument("--only", choices=("integrators", "processes"), help="one part only")
     args = ap.parse_args()
+    if args.only != "processes":
+        integrator_tables(args)
+    if args.only != "integrators":
+        process_tables()
+
+
+def integrator_tables(args) -> None:
     params = Params()
     p = params.to_array()
     y0 = equilibrium_state(params)
-    rhs_s = ns_per_rhs(p, y0)
     base = SolverSettings(duration=args.duration, settle=args.settle)
-    ref_m, _, _ = metrics(params, base.tighter(1000))
+    ref_m, _, _, ref_states = metrics(params, base.tighter(1000))
     rows = []
     for method in ("dop853", "dp54", "rk4"):
         for factor in (1, 100):
             if method == "rk4" and factor > 1:
                 continue
             s = replace(base, method=method).tighter(factor)
-            m, stats, wall = metrics(params, s)
+            m, stats, wall, _ = metrics(params, s, args.repeat)
             err = 100 * (m - ref_m) / np.abs(ref_m)
-            rows.append((method, factor, wall / args.duration, stats, err, wall))
+            rows.append((method, factor, wall / args.duration, stats, err))
+    rhs_1 = ns_per_rhs(p, y0)  # after the runs: the same machine state for both RHS timings
+    rhs_run = ns_per_rhs_states(p, ref_states)
     hdr = (f"{'method':<8}{'tol':>5}{'s/sim-s':>9}{'steps':>10}{'rhs calls':>11}"
-           f"{'overhead':>10}{'dPTP%':>8}{'dRMS%':>8}{'dslip_r%':>9}{'dslip_c%':>9}")
-    print(f"bare RHS: {rhs_s * 1e9:.0f} ns per call inside jitted code")
+           f"{'overhead':>10}{'ovh run':>9}{'dPTP%':>8}{'dRMS%':>8}{'dslip_r%':>9}{'dslip_c%':>9}")
+    print(f"bare RHS: {rhs_1 * 1e9:.0f} ns per call inside jitted code at one state, "
+          f"{rhs_run * 1e9:.0f} ns over the run's states ({rhs_run / rhs_1:.2f}x)")
     print(hdr)
-    for method, factor, s_per, stats, err, _wall in rows:
-        own = stats["wall_time_integrate"] / (stats["n_rhs"] * rhs_s)
+    for method, factor, s_per, stats, err in rows:
+        own = stats["wall_time_integrate"] / (stats["n_rhs"] * rhs_1)
+        own_run = stats["wall_time_integrate"] / (stats["n_rhs"] * rhs_run)
         print(f"{method:<8}{'x' + str(factor):>5}{s_per:>9.2f}{stats['n_accepted']:>10}"
-              f"{stats['n_rhs']:>11}{own:>10.2f}" + "".join(f"{e:>8.2f}" if i < 2 else f"{e:>9.2f}"
-                                                             for i, e in enumerate(err)))
-    print("overhead = integration wall / (RHS calls x bare RHS time); 1.00: the integrator costs nothing")
+              f"{stats['n_rhs']:>11}{own:>10.2f}{own_run:>9.2f}"
+              + "".join(f"{e:>8.2f}" if i < 2 else f"{e:>9.2f}" for i, e in enumerate(err)))
+    print("overhead = integration wall / (RHS calls x bare RHS time at one state); ovh run: the bare "
+          "RHS time over the run's states; 1.00: the integrator costs nothing")
     # scipy comparison on a short horizon, same tolerances, RK45
     T = args.scipy_horizon
     s = replace(base, method="dp54", duration=T, settle=0.0, sample_rate=20000)
@@ -111,17 +212,31 @@ def main() -> None:
     print(f"  ours            {ours:8.3f} s  1.0x")
     print(f"  scipy + NumPy   {t_np:8.3f} s  {t_np / ours:6.0f}x slower  ({r_np.nfev} RHS calls)")
     print(f"  scipy + jitted  {t_jit:8.3f} s  {t_jit / ours:6.0f}x slower  ({r_jit.nfev} RHS calls)")
-    # time to first step with a warm cache, in a fresh process
-    code = ("import time; t0 = time.perf_counter(); import bearstudy; "
-            "from bearstudy.simulate import integrate; from bearstudy import Params, SolverSettings; "
-            "integrate(Params(), SolverSettings(duration=1e-4, settle=0.0, sample_rate=1e5)); "
-            "print(time.perf_counter() - t0)")
-    subprocess.run([sys.executable, "-c", code], capture_output=True)
-    t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    total = time.perf_counter() - t0
-    print(f"\nwarm cache: fresh process to first integrated 0.1 ms: {total:.2f} s "
-          f"(inside Python: {float(out.stdout.strip()):.2f} s)")
+
+
+def process_tables() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        first = first_step_time(tmp)
+        print(f"\nwarm cache, CLI `bearstudy simulate`: process start to the first integration step "
+              f"{first:.2f} s (best of 3)")
+        print(f"\n{'Ctrl-C 1 s into a 100 s run':<44}{'to exit [s]':>12}{'status':>8}{'stderr lines':>14}")
+        for label, extra in (("default settings", ()), ("steps of 1e-9 s (--max-step 1e-9)",
+                                                         ("--max-step", "1e-9"))):
+            dt, rc, lines = ctrl_c_time(tmp, extra)
+            print(f"{label:<44}{dt:>12.2f}{rc:>8}{lines:>14}")
+        print(f"\n{'a run whose step collapses':<44}{'wall [s]':>12}{'status':>8}   message")
+        for label, extra in (
+                ("--atol-scale 1e-30 (default budget 2e8)", ("--duration", "0.5", "--atol-scale", "1e-30")),
+                ("--pocket-angle absolute --initial zero", ("--duration", "0.01", "--pocket-angle",
+                                                            "absolute", "--initial", "zero")),
+                ("paper variant, 3 g (0.5 s, budget 2e6)", ("--duration", "0.5", "--variant", "paper",
+                                                           "--gravity", "3", "--max-steps", "2000000")),
+                ("paper variant, 5 g (0.5 s, budget 2e6)", ("--duration", "0.5", "--variant", "paper",
+                                                           "--gravity", "5", "--max-steps", "2000000"))):
+            dt, rc, msg = collapse_time(tmp, extra)
+            short = msg.split("with step h")[0].replace("bearstudy: simulation failed: ", "")
+            why = "collapsed" if "collapsed" in msg else "budget" if "budget" in msg else msg[-60:]
+            print(f"{label:<44}{dt:>12.2f}{rc:>8}   {short.strip()} [{why}]")
 
 
 if __name__ == "__main__":
