@@ -261,8 +261,9 @@ def _accumulate(h, coef, count, K, out):
                 out[i] += a * K[r, i]
 
 
-@njit(types.int64(RHS_TYPE, _f8v, types.float64, _f8v, types.float64, _f8m, _f8v, _f8v,
-                  types.int64, _f8m, _f8v, _f8v), cache=True)
+# rk_step and dense_prepare are called from ``solve`` only: compiled into it (no signature of their
+# own, so importing this module loads two cached functions fewer)
+@njit(cache=True)
 def rk_step(rhs, p, t, y, h, A, B, C, n_stages, K, y_new, tmp):
     """One explicit RK step from (t, y) with K[0] = f(t, y) given; writes y_new and the
     stages K[1..s]; K[s] = f(t + h, y_new) (FSAL).  Returns the number of RHS calls."""
@@ -382,8 +383,7 @@ def first_step(rhs, p, t0, y0, f0, order, atol, rtol, t_span, hmax):
 
 
 # ------------------------------------------------------------------ dense output
-@njit(types.int64(RHS_TYPE, _f8v, types.int64, types.float64, types.float64, _f8v, _f8v, _f8m,
-                  _f8m, _f8v, _f8m, _f8m, _f8v), cache=True)
+@njit(cache=True)
 def dense_prepare(rhs, p, method, t_old, h, y_old, y_new, K, A, C, P, F, tmp):
     """Interpolant coefficients F for the last step.  Returns extra RHS calls (DOP853: 3)."""
     n = y_old.shape[0]
