@@ -16,7 +16,6 @@ include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/ablation.smk"
-include: "workflow/rules/engineering.smk"
 include: "workflow/rules/report.smk"
 
 

@@ -5,7 +5,6 @@ bearstudy.theory solves it, and the README's one line that loads the defects dat
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -87,12 +86,17 @@ def test_shipped_configs_plan_both_studies():
         assert variants == {"engineering"}
 
 
-def test_workflow_draws_every_figure_of_plots_studies():
-    from bearstudy.plots_studies import FIGURES
+def test_every_figure_of_plots_studies_is_registered_for_its_study():
+    import inspect
 
-    text = (ROOT / "workflow" / "rules" / "engineering.smk").read_text()
-    block = text.split("STUDY_FIGURES = {")[1].split("}")[0]
-    assert dict(re.findall(r'"(\w+)": "(\w+)"', block)) == {k: k.split("_")[0] for k in FIGURES}
+    from bearstudy import plots_studies, registry
+
+    drawn = {name for name, f in inspect.getmembers(plots_studies, inspect.isfunction)
+             if f.__module__ == plots_studies.__name__ and not name.startswith("_")}
+    entries = {k: v for k, v in registry.FIGURES.items() if v.function.startswith("plots_studies:")}
+    assert {v.function.split(":")[1] for v in entries.values()} == drawn
+    for name, spec in entries.items():
+        assert spec.studies == (name.split("_")[0],) and spec.section.startswith("Beyond the paper")
 
 
 # ----------------------------------------------------------------------------------- theory

@@ -1,7 +1,8 @@
 """Figures of the studies beyond the paper: ``clearance`` (issue 9) and ``defects`` (issue 10).
 
 Each function takes the study's aggregate (``results/<study>.zarr``) and returns a matplotlib
-Figure; no backend is chosen here (the workflow's script chooses Agg).  The rules behind the
+Figure; no backend is chosen here (the workflow's script chooses Agg).  The workflow draws them
+through :mod:`bearstudy.registry` where the config plans their study.  The rules behind the
 numbers they show live in :mod:`bearstudy.engineering`.
 """
 
@@ -226,19 +227,3 @@ def defects_severity(ds: xr.Dataset) -> plt.Figure:
     fig.suptitle(f"Defect severity against size (depth {depth:g} um; {v} bearing)")
     return fig
 
-
-#: The figures by name (the workflow's ``plot_study_figure`` rule: workflow/rules/engineering.smk).
-FIGURES = {f.__name__: f for f in (clearance_load_zone, clearance_slip, clearance_vibration,
-                                   defects_time, defects_envelope, defects_severity)}
-
-
-def draw(name: str, input_path: str, output: str, log_path: str | None = None, **options) -> None:
-    """The workflow job: figure ``name`` of :data:`FIGURES` from a study store -> PNG."""
-    from .io import atomic_path, open_result
-    from .pipeline import logged
-
-    with logged(log_path, f"plot {name}"):
-        fig = FIGURES[name](open_result(input_path), **options)
-        with atomic_path(output) as tmp:
-            fig.savefig(tmp, dpi=120, format="png")
-        plt.close(fig)

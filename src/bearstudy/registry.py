@@ -26,6 +26,8 @@ SECTIONS = (
     "Sect 4.1: extreme gravity",
     "Sect 4.2: load and rotational speed",
     "Sect 4.3: mass",
+    "Beyond the paper: clearance and the load zone (issue 9)",
+    "Beyond the paper: local defects and envelope analysis (issue 10)",
 )
 
 
@@ -65,7 +67,7 @@ class Product(NamedTuple):
 
 
 _WINDOW = {"window": "fig_window"}
-S3, S41, S42, S43 = SECTIONS
+S3, S41, S42, S43, S_CLEARANCE, S_DEFECTS = SECTIONS
 
 FIGURES: dict[str, Product] = {
     "fig4": Product(("validation",), "plots:fig4", S3, "Fig 4: pedestal acceleration, spectrum and PTP",
@@ -79,6 +81,20 @@ FIGURES: dict[str, Product] = {
                      _WINDOW),
     "fig12": Product(("mass_in",), "plots:fig12", S43, "Fig 12: inner raceway x acceleration against m_in",
                      _WINDOW),
+    # the studies beyond the paper (bearstudy.plots_studies), drawn where the config plans them
+    "clearance_load_zone": Product(("clearance",), "plots_studies:clearance_load_zone", S_CLEARANCE,
+                                   "Load zone: roller load against the angle from the load line per "
+                                   "clearance group, Harris' beside"),
+    "clearance_slip": Product(("clearance",), "plots_studies:clearance_slip", S_CLEARANCE,
+                              "Slip: cage and roller slip against load and speed per clearance group"),
+    "clearance_vibration": Product(("clearance",), "plots_studies:clearance_vibration", S_CLEARANCE,
+                                   "Vibration: pedestal PTP and RMS against clearance"),
+    "defects_time": Product(("defects",), "plots_studies:defects_time", S_DEFECTS,
+                            "Impacts: pedestal acceleration of each defect kind"),
+    "defects_envelope": Product(("defects",), "plots_studies:defects_envelope", S_DEFECTS,
+                                "Envelope spectra: each defect kind with its characteristic lines"),
+    "defects_severity": Product(("defects",), "plots_studies:defects_severity", S_DEFECTS,
+                                "Severity: kurtosis and envelope line amplitude against defect width"),
 }
 
 

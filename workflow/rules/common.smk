@@ -53,6 +53,5 @@ def all_outputs():
         [f"{RESULTS}/figures/{fig}.png" for fig in FIGURES]
         + [f"{RESULTS}/tables/{t}.{ext}" for t in TABLES for ext in ("csv", "md")]
         + [f"{RESULTS}/report.md"]
-        + STUDY_FIGURE_OUTPUTS  # workflow/rules/engineering.smk
         + ABLATION_OUTPUTS  # workflow/rules/ablation.smk
     )
