@@ -347,6 +347,7 @@ def test_collective_growth_rate_is_read_off_the_windows():
     abl["roller_slip_rate"] = (("case", "window"), np.vstack([np.zeros(10), w * 100]))
     m = C.mechanism(abl, "grows")
     assert m["collective growth rate [1/s]"] == pytest.approx(31.0, rel=0.02)
+    assert m["fastest growth from [s]"] < 0.5 and m["collective pocket max [rad]"] == pytest.approx(6.5e-6)
     assert m["onset [s]"] == pytest.approx(0.5) and m["backward spin from [s]"] == pytest.approx(0.7)
     assert m["friction feeds energy from [s]"] == pytest.approx(0.8)
     assert m["roller slip last [%]"] == pytest.approx(90)

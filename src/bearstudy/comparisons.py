@@ -392,8 +392,8 @@ def resolution_table(abl: xr.Dataset, res: xr.Dataset) -> pd.DataFrame:
 
 def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
     """What grows in one ablation case: the collective pocket PTP (roller-mean pocket angle) in
-    the first window and at its largest; its growth rate, the log slope over the windows before
-    the one where it first exceeds half its largest (1/s); the onset
+    the first window and at its largest; its fastest growth, the largest log slope fitted over
+    HOLD_WINDOWS consecutive windows (1/s), and the window it starts at; the onset
     (ablation.onset); the first window where over 1 % of the roller samples spin backwards and
     where the pocket friction feeds energy in; the roller slip in the last finite window."""
     from . import ablation as A
@@ -402,14 +402,13 @@ def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
     t_on = float(A.onset(abl.ptp, abl.ptp.sel(case="consistent")).sel(case=case))
     c = run.collective_pocket.values
     w = abl.window.values
-    growth, sat = math.nan, math.nan
-    if np.isfinite(c).any() and np.nanmax(c) > 0:
-        k = int(np.flatnonzero(c > 0.5 * np.nanmax(c))[0])
-        sat = float(w[k])
-        seg = slice(0, k if k >= 2 else k + 1)  # the exponential part, before it levels off
-        ok = np.isfinite(c[seg]) & (c[seg] > 0)
-        if ok.sum() >= 2:
-            growth = float(np.polyfit(w[seg][ok], np.log(c[seg][ok]), 1)[0])
+    growth, start = math.nan, math.nan
+    for k in range(max(0, c.size - HOLD_WINDOWS + 1)):
+        seg = c[k:k + HOLD_WINDOWS]
+        if np.all(np.isfinite(seg)) and np.all(seg > 0):
+            slope = float(np.polyfit(w[k:k + HOLD_WINDOWS], np.log(seg), 1)[0])
+            if not slope <= growth:  # the first finite slope, then any larger one
+                growth, start = slope, float(w[k])
 
     def first(mask: xr.DataArray) -> float:
         return float(abl.window.where(mask).min()) if bool(mask.any()) else math.nan
@@ -417,7 +416,7 @@ def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
     slip = run.roller_slip_rate.dropna("window")
     return {"onset [s]": t_on, "collective pocket first [rad]": float(c[0]),
             "collective pocket max [rad]": float(np.nanmax(c)) if np.isfinite(c).any() else math.nan,
-            "collective growth rate [1/s]": growth, "half of its largest at [s]": sat,
+            "collective growth rate [1/s]": growth, "fastest growth from [s]": start,
             "backward spin from [s]": first(run.reverse_spin > 1.0),
             "friction feeds energy from [s]": first(run.pocket_friction_power > 0),
             "roller slip last [%]": float(slip.isel(window=-1)) if slip.size else math.nan}

@@ -229,10 +229,10 @@ def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
         out.append(
             f"- `{case}`: the collective pocket coordinate (the rollers' mean angle from their "
             "pockets) has a PTP "
-            f"of {fmt(m['collective pocket first [rad]'], 3)} rad in the first window and grows at "
-            f"{fmt(m['collective growth rate [1/s]'], 3)}/s to half of its largest "
-            f"({fmt(m['collective pocket max [rad]'], 3)} rad) by t = "
-            f"{fmt(m['half of its largest at [s]'], 3)} s; "
+            f"of {fmt(m['collective pocket first [rad]'], 3)} rad in the first window; it grows at up "
+            f"to {fmt(m['collective growth rate [1/s]'], 3)}/s (over {C.HOLD_WINDOWS} windows from t = "
+            f"{fmt(m['fastest growth from [s]'], 3)} s), to {fmt(m['collective pocket max [rad]'], 3)} rad "
+            "at most; "
             f"the PTP passes 10x the consistent level at t = {fmt(m['onset [s]'], 3)} s; rollers "
             "spin backwards "
             f"(> 1 % of samples) from t = {fmt(m['backward spin from [s]'], 3)} s, and the fixed-sign pocket "
@@ -267,7 +267,6 @@ def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
             "wall per simulated s": rtab["wall per simulated s"].map(lambda x: fmt(x, 3)),
             "verdict": rtab["verdict"]})
         out.append(md_table(rshown) + "\n")
-    out.append("### 6.4 What it implies for Tables 2-3 and Sect 4.1\n")
     if rtab is not None:
         runs = rtab[~rtab["group"].str.endswith("__ode45")]
         if not runs.empty:
@@ -277,6 +276,7 @@ def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
                        "time per simulated "
                        "second on this machine (the runs of a group differ in step size and cost; the table "
                        "gives each).\n")
+    out.append("### 6.4 What it implies for Tables 2-3 and Sect 4.1\n")
     if verdict["reproduced"]:
         out.append(f"{', '.join(verdict['reproduced'])} holds the paper's magnitudes as a converged regime: "
                    "Tables 2-3 and the gravity grid should be rerun under it (not run in this version).\n")
