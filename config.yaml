@@ -155,25 +155,28 @@ fig_window: 0.1
 
 # Issue 13: the validation case under each printed reading alone, every pair of them, and the
 # paper variant with each reverted (bearstudy.ablation; pocket_angle='absolute' cannot run,
-# docs/model.md (b)).  2.5 s per case, PTP/RMS/kurtosis in 0.1 s windows.  DOP853 at rtol 1e-7
-# with steps of at most 2 us: unlike the default step (~5.9 us) it resolves the 124.6 kHz
-# collective pocket mode and the 96-153 kHz contact modes (numerical damping 1.2/s at the pocket
-# mode, |R|^(1 ms) >= 0.99 at the contact modes: tests/test_ablation.py), at the least cost per
-# simulated second of the resolving settings (docs/reproduction.md).
+# docs/model.md (b)).  2.5 s per case, PTP/RMS/kurtosis in 0.1 s windows.  RK4 at a fixed 0.2 us
+# step: unlike the default DOP853 step (~5.9 us) it resolves the 124.6 kHz collective pocket mode
+# and the 96-153 kHz contact modes (numerical damping 0.5/s at the pocket mode against its
+# growth of 31/s with the cage speed, |R|^(1 ms) > 0.998 at the contact modes:
+# tests/test_ablation.py).  Of the resolving settings it costs the least once a case runs away
+# (46 s of wall per simulated second against 303 for DOP853 with steps <= 2 us, which is cheaper
+# only while the case is calm: 7 against ~20 CPU s), and its cost does not depend on the case.
 ablation:
   description: the validation case under the paper's printed readings, alone, in pairs, reverted
   base: {speed: 3000, load: 20, gravity: 1}
-  solver: {duration: 2.5, settle: 0.0, sample_rate: 20000, method: dop853, rtol: 1.0e-7,
-           max_step: 2.0e-6, max_steps: 12000000}
+  solver: {duration: 2.5, settle: 0.0, sample_rate: 20000, method: rk4, h: 2.0e-7,
+           max_steps: 13000000}
   window: 0.1
   # rerun the cases near the paper's PTP (or the closest ones) at 10x and 100x tighter tolerance
-  # and with RK4 at a fixed 0.2 us step, from the start to 0.5 s past the onset; and the
-  # ode45-like setting (DP5(4), rtol 1e-3, atol 1e-6 on every group) with its own tighter
-  # tolerances.  cover_band: true would run each on past its first window within the band (for a
-  # run-away that crosses the band late, up to the whole 2.5 s: ~3x the cost of the ablation).
+  # (RK4: h / 10^(1/4), h / 100^(1/4)) and with DOP853 at rtol 1e-7 and steps <= 2 us, from the
+  # start to 0.5 s past the onset; and the ode45-like setting (DP5(4), rtol 1e-3, atol 1e-6 on
+  # every group) with its own tighter tolerances.  cover_band: true would run each on past its
+  # first window within the band (for a run-away that crosses it late: up to the whole 2.5 s).
   resolution:
     tighter: [10, 100]
-    second: {method: rk4, h: 2.0e-7}
+    second: {method: dop853, rtol: 1.0e-7, max_step: 2.0e-6}
+    max_steps: 40000000  # RK4 at h/100^(1/4) = 0.063 us: 16 M steps per simulated second
     margin: 0.5
     min_duration: 0.5
     cover_band: false

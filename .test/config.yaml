@@ -44,12 +44,13 @@ measured: null
 fig_window: 0.01
 ablation:
   base: {speed: 3000, load: 20, gravity: 1}
-  solver: {duration: 0.03, settle: 0.0, max_step: 2.0e-6}
+  solver: {duration: 0.03, settle: 0.0, method: rk4, h: 2.0e-7}
   kinds: [baseline, single]
   window: 0.01
   resolution:
     tighter: [10]
-    second: {method: rk4, h: 2.0e-7}
+    second: {method: dop853, rtol: 1.0e-7, max_step: 2.0e-6}
+    max_steps: 1000000
     margin: 0.01
     min_duration: 0.02
     closest: 1

@@ -99,8 +99,11 @@ def test_ablation_and_second_method_resolve_the_pocket_and_contact_modes():
     collective = (km["label"] == "pocket (collective)").to_numpy()
     growth = float(km.loc[collective, "growth_rate"].max())
     assert growth > 0  # the mode the check is about grows with the cage speed
-    for method, h in (("dop853", cfg["solver"]["max_step"]), (cfg["resolution"]["second"]["method"],
-                                                              cfg["resolution"]["second"]["h"])):
+    def step(solver):  # the largest step of a setting: RK4's fixed h, an adaptive method's max_step
+        return solver["h"] if solver["method"] == "rk4" else solver["max_step"]
+
+    for solver in (cfg["solver"], cfg["resolution"]["second"]):
+        method, h = solver["method"], step(solver)
         rate = A.numerical_damping(method, h, lam)
         assert np.all(np.exp(-rate * 1e-3) > 0.9), (method, h, rate)
         assert np.all(rate[collective] < 0.1 * growth), (method, h, rate)
@@ -247,9 +250,14 @@ def test_plan_resolution_runs_onset_plus_margin_at_tighter_tolerances_and_a_seco
     cfg["ablation"]["resolution"]["cover_band"] = True  # on past the first window within x2 (1.7 s)
     covered = A.plan_resolution(cfg, abl).cases["only_slip__second"]
     assert covered.solver["duration"] == pytest.approx(1.7 + 0.2)
-    assert slip["tight10"].solver["rtol"] == pytest.approx(base.solver["rtol"] / 10)
+    from bearstudy.settings import SolverSettings
+
+    tight = SolverSettings(**base.solver).tighter(10)
+    assert slip["tight10"].solver["rtol"] == pytest.approx(tight.rtol)
+    assert slip["tight10"].solver["h"] == tight.h
     assert slip["tight100"].solver["atol_scale"] == pytest.approx(0.01)
-    assert slip["second"].solver["method"] == "rk4" and slip["second"].solver["h"] == rc["second"]["h"]
+    assert all(slip["second"].solver[k] == v for k, v in rc["second"].items())
+    assert slip["second"].solver["method"] != base.solver["method"]  # a second method
     ode = [c for c in study.cases.values() if c.coords["group"].endswith("__ode45")]
     assert {c.coords["setting_name"] for c in ode} >= {"ode45", "ode45_tight10", "ode45_tight100"}
     tight = next(c for c in ode if c.coords["setting_name"] == "ode45_tight10")

@@ -508,7 +508,7 @@ def plan_resolution(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
         base = {**abl_solver, "duration": duration, "settle": 0.0}
         for f in rc["tighter"]:
             tight = settings.tighter(f)
-            add(base_case, base_case, f"tight{f:g}", {**base, "rtol": tight.rtol,
+            add(base_case, base_case, f"tight{f:g}", {**base, "rtol": tight.rtol, "h": tight.h,
                                                       "atol_scale": tight.atol_scale, **extra}, why)
         if rc["second"]:
             add(base_case, base_case, "second", {**base, **rc["second"], **extra}, why)
