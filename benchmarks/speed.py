@@ -7,10 +7,12 @@ a NumPy RHS and with the jitted RHS on a short horizon; then, in fresh processes
 cache warm, the CLI's time from process start to the first integration step, how long Ctrl-C
 takes to stop a run, and how long a run whose step collapses takes to fail.
 
-Overhead = integration wall / (RHS calls x bare RHS time), the bare RHS time measured in a jitted
-loop (best of 5) at one state, as before (``1 state``), and cycling over the states the run
-itself visits (``run states``: the RHS's branches and libm's sin/cos see varying arguments, as
-inside a run); the integration wall is the best of ``--repeat`` runs.
+Overhead = integration time / (RHS calls x bare RHS time), the bare RHS time measured in a jitted
+loop (best of 5) at one state, as before (``overhead``), and cycling over the states the run
+itself visits (``ovh run``: the RHS's branches and libm's sin/cos see varying arguments, as
+inside a run); the integration time is the best of ``--repeat`` runs.  Both times are the CPU
+time of the benchmark's thread (``time.thread_time``), so that other processes on a shared
+machine stay out of the ratio; ``s/sim-s`` is wall time.
 
     python benchmarks/speed.py [--duration 0.5] [--settle 0.1] [--repeat 2] [--only processes]
 """
@@ -60,9 +62,9 @@ def ns_per_rhs(p, y, n=200_000, repeat=5):
     _rhs_loop(p, y, out, 10)
     best = np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         _rhs_loop(p, y, out, n)
-        best = min(best, (time.perf_counter() - t0) / n)
+        best = min(best, (time.thread_time() - t0) / n)
     return best
 
 
@@ -73,20 +75,28 @@ def ns_per_rhs_states(p, states, n=200_000, repeat=5):
     _rhs_states_loop(p, states, out, 10)
     best = np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         _rhs_states_loop(p, states, out, n)
-        best = min(best, (time.perf_counter() - t0) / n)
+        best = min(best, (time.thread_time() - t0) / n)
     return best
 
 
-def metrics(params, settings, repeat=1):
-    """Headline metrics of one run; its counters with ``wall_time_integrate`` the best of
-    ``repeat`` runs; its sampled states."""
-    best = np.inf
+def metrics(params, settings, repeat=1, y0=None, bare=None):
+    """Headline metrics of one run; its counters, with ``cpu`` the best thread CPU time and
+    ``wall_time_integrate`` the best wall of ``repeat`` runs; its sampled states.  ``bare``: a
+    function timing the bare RHS, called before and after each run (interleaved, so that the
+    machine's state is the same for both); the best of its values go in ``bare`` of the stats."""
+    best, cpu, rhs = np.inf, np.inf, np.full(2, np.inf)
     for _ in range(repeat):
-        times, states, stats = integrate(params, settings)
+        if bare is not None:
+            rhs = np.minimum(rhs, bare())
+        t0 = time.thread_time()
+        times, states, stats = integrate(params, settings, y0=y0)
+        cpu = min(cpu, time.thread_time() - t0)
         best = min(best, stats["wall_time_integrate"])
-    stats["wall_time_integrate"] = best
+        if bare is not None:
+            rhs = np.minimum(rhs, bare())
+    stats["wall_time_integrate"], stats["cpu"], stats["bare"] = best, cpu, rhs
     ds = build_dataset(params, settings, times, states, stats)
     m = np.array([float(ds.ptp.sel(signal="ax_o")), float(ds.rms.sel(signal="ax_o")),
                   float(ds.roller_slip_rate), float(ds.cage_slip_rate)])
@@ -164,31 +174,34 @@ def integrator_tables(args) -> None:
     p = params.to_array()
     y0 = equilibrium_state(params)
     base = SolverSettings(duration=args.duration, settle=args.settle)
-    ref_m, _, _, ref_states = metrics(params, base.tighter(1000))
+    ref_m, _, _, ref_states = metrics(params, base.tighter(1000), y0=y0)
+
+    def bare():
+        return np.array([ns_per_rhs(p, y0, 100_000, 2), ns_per_rhs_states(p, ref_states, 100_000, 2)])
+
     rows = []
     for method in ("dop853", "dp54", "rk4"):
         for factor in (1, 100):
             if method == "rk4" and factor > 1:
                 continue
             s = replace(base, method=method).tighter(factor)
-            m, stats, wall, _ = metrics(params, s, args.repeat)
+            m, stats, wall, _ = metrics(params, s, args.repeat, y0=y0, bare=bare)
             err = 100 * (m - ref_m) / np.abs(ref_m)
             rows.append((method, factor, wall / args.duration, stats, err))
-    rhs_1 = ns_per_rhs(p, y0)  # after the runs: the same machine state for both RHS timings
-    rhs_run = ns_per_rhs_states(p, ref_states)
+    rhs_1, rhs_run = np.min([r[3]["bare"] for r in rows], axis=0)
     hdr = (f"{'method':<8}{'tol':>5}{'s/sim-s':>9}{'steps':>10}{'rhs calls':>11}"
            f"{'overhead':>10}{'ovh run':>9}{'dPTP%':>8}{'dRMS%':>8}{'dslip_r%':>9}{'dslip_c%':>9}")
     print(f"bare RHS: {rhs_1 * 1e9:.0f} ns per call inside jitted code at one state, "
           f"{rhs_run * 1e9:.0f} ns over the run's states ({rhs_run / rhs_1:.2f}x)")
     print(hdr)
     for method, factor, s_per, stats, err in rows:
-        own = stats["wall_time_integrate"] / (stats["n_rhs"] * rhs_1)
-        own_run = stats["wall_time_integrate"] / (stats["n_rhs"] * rhs_run)
+        own = stats["cpu"] / (stats["n_rhs"] * stats["bare"][0])
+        own_run = stats["cpu"] / (stats["n_rhs"] * stats["bare"][1])
         print(f"{method:<8}{'x' + str(factor):>5}{s_per:>9.2f}{stats['n_accepted']:>10}"
               f"{stats['n_rhs']:>11}{own:>10.2f}{own_run:>9.2f}"
               + "".join(f"{e:>8.2f}" if i < 2 else f"{e:>9.2f}" for i, e in enumerate(err)))
-    print("overhead = integration wall / (RHS calls x bare RHS time at one state); ovh run: the bare "
-          "RHS time over the run's states; 1.00: the integrator costs nothing")
+    print("overhead = integration CPU time / (RHS calls x bare RHS time at one state); ovh run: the "
+          "bare RHS time over the run's states; 1.00: the integrator costs nothing")
     # scipy comparison on a short horizon, same tolerances, RK45
     T = args.scipy_horizon
     s = replace(base, method="dp54", duration=T, settle=0.0, sample_rate=20000)
