@@ -160,6 +160,16 @@ def _magnitudes(val: xr.Dataset, causes: xr.Dataset | None) -> list[str]:
     return out
 
 
+def _solver_text(solver: Mapping[str, object]) -> str:
+    """'RK4 at a fixed step of 2e-07 s' or 'dop853 at rtol 1e-07 with steps of at most 2e-06 s'."""
+    from .settings import SolverSettings
+
+    s = SolverSettings(**solver)
+    if s.method == "rk4":
+        return f"RK4 at a fixed step of {s.h:g} s"
+    return f"{s.method} at rtol {s.rtol:g} with steps of at most {s.max_step:g} s"
+
+
 def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
     """Section 6.1-6.4: the ablation of the printed readings and its resolution check."""
     from . import ablation as A
@@ -179,9 +189,7 @@ def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
     out.append(
         f"The validation case (3000 r/min, 20 N, 1 g) with each printed reading alone on the consistent "
         f"model, every pair of them, and the paper variant with each reverted: {abl.sizes['case']} runs of "
-        f"{fmt(float(abl.sim_duration.max()))} s, {setting.get('method', '?')} at rtol "
-        f"{setting.get('rtol', '?')} with steps of at most "
-        f"{fmt(setting.get('max_step', np.nan))} s (it resolves "
+        f"{fmt(float(abl.sim_duration.max()))} s, {_solver_text(setting)} (it resolves "
         "the 124.6 kHz collective pocket mode and the 96-153 kHz contact modes, which the "
         "default step damps: "
         "docs/model.md), PTP/RMS/kurtosis of ax_o and ay_o in "
