@@ -253,7 +253,7 @@ def test_the_start_copes_with_every_valid_operating_point():
     from bearstudy.equilibrium import equilibrium_state
 
     for kwargs in ({"speed": 0.0}, {"speed": 0.0, "load_mode": "constant"},
-                   {"gravity": 100.0, "m_in": 1e-6, "m_out": 1e-6}):
+                   {"gravity": 100.0, "m_in": 1e-6, "m_out": 1e-6}, {"gravity": 100.0}):
         params = Params.from_dict(kwargs)
         y = equilibrium_state(params)
         dydt = np.empty_like(y)
@@ -266,16 +266,25 @@ def test_the_start_copes_with_every_valid_operating_point():
         Params(k=0.0)
 
 
-def test_a_cause_without_a_start_state_is_a_recorded_failure():
+def test_a_cause_without_a_start_state_is_a_recorded_failure(monkeypatch):
     """Issue 12 (2): in the workflow a cause whose start cannot be found is a failed run in the
-    causes study, not the end of the workflow."""
+    causes study, not the end of the workflow (no value the check accepts is known to fail the
+    start any more, so the solve is made to fail)."""
+    from bearstudy import equilibrium
     from bearstudy.plans import Case
     from bearstudy.runner import run_case
 
+    def no_start(params):
+        raise equilibrium.EquilibriumError("equilibrium solve did not converge: residual 3 N")
+
+    monkeypatch.setattr(equilibrium, "equilibrium_state", no_start)
     case = Case("causes", "heavy", {"cause": "heavy"}, {"variant": "consistent", "gravity": 100.0},
                 {"duration": 0.004, "settle": 0.002}, True)
     ds = run_case(case)
     assert ds.attrs["status"] == "failed" and "no equilibrium start" in ds.attrs["failure"]
+    with pytest.raises(equilibrium.EquilibriumError):  # our own model's case: its job fails
+        run_case(Case("validation", "x", {"variant": "consistent"}, {"variant": "consistent"},
+                      {"duration": 0.004, "settle": 0.002}, False))
 
 
 @pytest.mark.parametrize("edit, match", [
