@@ -140,13 +140,22 @@ def test_mass_figure_shares_its_y_scale_and_quotes_the_ptp_drawn():
     plots.plt.close(fig)
 
 
-def test_every_registered_figure_and_table_resolves_and_has_a_caption():
-    captions = {name: (Path(__file__).parents[1] / "workflow" / "report" / f"{kind}.rst").read_text()
-                for kind, name in (("figures", "fig"), ("tables", "table"))}
-    for kind, products in (("fig", registry.FIGURES), ("table", registry.TABLES)):
+def test_every_registered_figure_and_table_resolves_and_has_its_own_caption():
+    """The caption templates (Jinja, as snakemake --report renders them) give each entry its block."""
+    from types import SimpleNamespace
+
+    from jinja2 import Environment
+
+    env = Environment(trim_blocks=True, lstrip_blocks=True)  # snakemake.report's settings
+    report = Path(__file__).parents[1] / "workflow" / "report"
+    for kind, file, products in (("fig", "figures.rst", registry.FIGURES),
+                                 ("table", "tables.rst", registry.TABLES)):
+        template = env.from_string((report / file).read_text())
         for name, spec in products.items():
             assert callable(spec.resolve()), name
-            assert f'{kind} == "{name}"' in captions[kind], name
+            job = SimpleNamespace(wildcards=SimpleNamespace(**{kind: name}))
+            text = template.render(snakemake=job).strip()
+            assert text and "bearstudy.registry" not in text, (name, text)  # not the fallback
             assert registry.category(name).endswith(spec.section)
     cats = sorted({registry.category(n) for n in [*registry.FIGURES, *registry.TABLES]})
     assert [c.split(". ", 1)[1] for c in cats] == list(registry.SECTIONS)  # sorted by name = paper order
