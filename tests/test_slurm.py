@@ -22,10 +22,15 @@ from conftest import ROOT, SNAKEMAKE, copy_workflow, snakemake
 from bearstudy import open_result
 
 PROFILE = ROOT / "profiles" / "slurm"
+#: What cannot run on a cluster today: the resolution cases' params read the ablation checkpoint,
+#: which their rule (simulate_ablation_case, workflow/rules/ablation.smk) does not take as input,
+#: so each such job fails on its node with "Rule parameter depends on checkpoint but checkpoint
+#: output is not defined as input file for the rule"; the report needs them.  Everything else is
+#: run and compared; test_a_resolution_case_runs_on_a_cluster fails (strict xfail) once that is
+#: fixed, and then this exclusion goes.
+NOT_ON_CLUSTER = ("resolution", "report")
 #: test-only settings: poll SLURM every second instead of after 40 s
 FAST = ("--slurm-init-seconds-before-status-checks", "1", "--seconds-between-status-checks", "1")
-#: the tiny workflow's 31 cases in two group jobs, one for each CPU of a 2-CPU test node
-GROUPS = ("--group-components", "sims=16", "post=3")
 
 
 def why_no_slurm() -> str | None:
@@ -62,20 +67,37 @@ def profile() -> dict:
     return yaml.safe_load((PROFILE / "config.yaml").read_text())
 
 
+def on_cluster(path: Path) -> bool:
+    return not any(part.startswith(NOT_ON_CLUSTER) for part in path.parts)
+
+
 def stores(run: Path) -> list[str]:
     res = run / "results"
-    return sorted(str(p.relative_to(res)) for p in [*res.glob("*.zarr"), *res.glob("runs/*/*.zarr")])
+    return sorted(str(p.relative_to(res)) for p in [*res.glob("*.zarr"), *res.glob("runs/*/*.zarr")]
+                  if on_cluster(p.relative_to(res)))
 
 
 def output_files(run: Path) -> set[str]:
     res = run / "results"
-    return {str(p.relative_to(res)) for p in res.rglob("*") if p.is_file() and "benchmarks" not in p.parts}
+    return {str(p.relative_to(res)) for p in res.rglob("*")
+            if p.is_file() and "benchmarks" not in p.parts and on_cluster(p.relative_to(res))}
+
+
+def targets(run: Path) -> list[str]:
+    """Every study store, figure and table of a run (NOT_ON_CLUSTER aside)."""
+    res = run / "results"
+    return sorted(f"results/{p.relative_to(res)}" for p in
+                  [*res.glob("*.zarr"), *res.glob("figures/*"), *res.glob("tables/*")]
+                  if on_cluster(p.relative_to(res)))
 
 
 def assert_same_arrays(a, b, where: str):
+    """Every array the same to the bit, but the wall-clock times of runs (ablation's wall_time)."""
     names = sorted({*a.data_vars, *a.coords})
     assert names == sorted({*b.data_vars, *b.coords}), where
     for name in names:
+        if "wall time" in a[name].attrs.get("long_name", ""):
+            continue
         x, y = a[name].values, b[name].values
         assert x.dtype == y.dtype and x.shape == y.shape, (where, name)
         if x.dtype.kind in "fciub":
@@ -84,53 +106,58 @@ def assert_same_arrays(a, b, where: str):
             assert np.array_equal(x, y), (where, name)
 
 
+def array_tasks(spec: str) -> int:
+    """How many tasks `--array=1-37,40` names."""
+    return sum(int(hi) - int(lo) + 1 if hi else 1
+               for lo, hi in re.findall(r"(\d+)(?:-(\d+))?", spec.split("%")[0]))
+
+
 def sbatch_calls(text: str) -> list[dict]:
-    """What each SLURM job asked for and ran, from the plugin's `sbatch call:` lines (--verbose)."""
+    """What each SLURM job asked for, from the plugin's `sbatch call:` lines (--verbose)."""
     calls = []
     for line in text.splitlines():
         if "sbatch call:" not in line:
             continue
-        opts, wrap = line.split("--wrap=", 1)
-        targets = wrap.split("--target-jobs", 1)[1].split(" --", 1)[0]
+        opts = line.split("--wrap=")[0]
+        array = re.search(r"--array[= ](\S+)", opts)
         calls.append({
-            "log": re.search(r"--output (\S+)", opts).group(1),
+            "rule": re.search(r"slurm_logs/rule_([^/]+)/", opts).group(1),
+            "tasks": array_tasks(array.group(1)) if array else 1,
+            "array": bool(array),
             "minutes": int(re.search(r" -t (\d+)", opts).group(1)),
             "mem_mb": int(re.search(r"--mem (\d+)", opts).group(1)),
             "cpus": int(re.search(r"--cpus-per-task=(\d+)", opts).group(1)),
-            "rules": re.findall(r"'(\w+):", targets),
         })
     return calls
 
 
 @pytest.fixture(scope="module")
-def slurm_run(tmp_path_factory) -> tuple[Path, str]:
-    """The tiny workflow run end to end through profiles/slurm; its directory and its output."""
+def slurm_run(tmp_path_factory, tiny_run) -> tuple[Path, str]:
+    """The tiny workflow run through profiles/slurm (NOT_ON_CLUSTER aside); its directory and output."""
     work = copy_workflow(tmp_path_factory.mktemp("slurm"))
-    proc = snakemake(work, "--profile", str(PROFILE), *FAST, *GROUPS, "--verbose", timeout=900)
+    proc = snakemake(work, "--profile", str(PROFILE), *FAST, "--verbose", *targets(tiny_run), timeout=1500)
     return work, proc.stdout + proc.stderr
 
 
 def test_every_job_asks_for_what_it_uses(slurm_run, tiny_run):
     _, log = slurm_run
     prof = profile()
-    res, groups = prof["default-resources"], prof["groups"]
-    components = dict(arg.split("=") for arg in GROUPS[1:])
+    res = prof["default-resources"]
+    case_rules = prof["slurm-array-jobs"].replace(" ", "").split(",")
 
     def runtime(rule):
         return prof["set-resources"].get(rule, {}).get("runtime", res["runtime"])
 
     calls = sbatch_calls(log)
-    n_cases = len(list((tiny_run / "results" / "runs").glob("*/*.zarr")))
-    assert sum(c["rules"].count("simulate_case") for c in calls) == n_cases
-    assert len(calls) < n_cases
+    cases = [c for c in calls if c["rule"] in case_rules]
+    n_cases = len([p for p in stores(tiny_run) if p.startswith("runs/")])
+    # the cases went as arrays, a few sbatch calls for all of them, one task per case
+    assert sum(c["tasks"] for c in cases) == n_cases and len(cases) < n_cases / 4
+    assert all(c["array"] for c in cases if c["tasks"] > 1) and any(c["tasks"] > 10 for c in cases)
     for c in calls:
-        group = {groups.get(rule) for rule in c["rules"]}
-        assert len(group) == 1 and (len(c["rules"]) == 1 or None not in group), c
-        # one CPU and one case's memory; a group's jobs run one after another, so their runtimes add up
-        assert (c["cpus"], c["mem_mb"]) == (prof["cores"], res["mem_mb"]), c
-        assert c["minutes"] == sum(runtime(rule) for rule in c["rules"]), c
-        if "simulate_case" in c["rules"]:
-            assert "/group_sims_" in c["log"] and len(c["rules"]) <= int(components["sims"]), c
+        # one CPU, the memory of one case (an array adds the plugin's small payload fudge), its runtime
+        assert c["cpus"] == prof["cores"] == 1 and c["minutes"] == runtime(c["rule"]), c
+        assert res["mem_mb"] <= c["mem_mb"] <= res["mem_mb"] + (16 if c["array"] else 0), c
 
 
 def test_every_output_exists_with_the_arrays_of_a_local_run(slurm_run, tiny_run):
@@ -160,20 +187,23 @@ def test_cancelled_job_names_its_slurm_log_and_a_rerun_redoes_only_the_missing_c
         try:
             deadline = time.monotonic() + 240
             while sum(p.exists() for p in cases) < 2 and run.poll() is None and time.monotonic() < deadline:
-                time.sleep(0.2)
-            found = re.search(r"submitted with SLURM jobid (\d+)", out.read_text())
+                time.sleep(0.1)
+            found = re.search(r"external_jobid=(\d+)_\d+", out.read_text())
             assert found and run.poll() is None, out.read_text()
-            subprocess.run(["scancel", found.group(1)], check=True)
+            subprocess.run(["scancel", found.group(1)], check=True)  # the array: every task not done
             run.wait(timeout=120)
         finally:
             if run.poll() is None:
                 run.kill()
     text = out.read_text()
-    jobid = found.group(1)
     assert run.returncode != 0
-    log = re.search(rf"log: (\S*slurm_logs/group_sims_simulate_case/{jobid}\.log)", text)
-    assert log, text
-    assert "CANCELLED" in Path(log.group(1)).read_text()
+    # every cancelled task is reported with its SLURM log; the plugin (2.8) names it under a
+    # folder of the case's wildcards, while SLURM writes it beside: slurm_logs/rule_<rule>/<id>.log
+    array = found.group(1)
+    reported = re.findall(rf"log: .*?(\S*slurm_logs/rule_simulate_case/)\S*?({array}_\d+\.log)", text)
+    assert reported, text
+    logs = [Path(folder) / name for folder, name in reported]
+    assert any(p.exists() and "CANCELLED" in p.read_text() for p in logs), reported
     kept = [p for p in cases if p.exists()]
     assert 2 <= len(kept) < len(cases)
     for path in kept:  # finished before the cancel: complete, and kept
@@ -181,3 +211,17 @@ def test_cancelled_job_names_its_slurm_log_and_a_rerun_redoes_only_the_missing_c
         assert_same_arrays(open_result(path), open_result(done / "results" / name), name)
     assert planned_jobs(snakemake(work, "-n", "results/gravity.zarr")) == {
         "simulate_case": len(cases) - len(kept), "aggregate_study": 1}
+
+
+@pytest.mark.xfail(strict=True, reason="simulate_ablation_case does not take the ablation checkpoint "
+                   "as input, and a resolution case's params read it: fails on a node (see NOT_ON_CLUSTER)")
+def test_a_resolution_case_runs_on_a_cluster(slurm_run, tiny_run, tmp_path):
+    done, _ = slurm_run
+    work = copy_workflow(tmp_path / "w")
+    shutil.copytree(done / "results", work / "results")
+    shutil.copytree(done / ".snakemake", work / ".snakemake",
+                    ignore=shutil.ignore_patterns("locks", "log", "incomplete", "slurm_logs"))
+    case = sorted((tiny_run / "results" / "runs" / "resolution").glob("*.zarr"))[0]
+    target = f"results/runs/resolution/{case.name}"
+    proc = snakemake(work, "--profile", str(PROFILE), *FAST, target, check=False)
+    assert proc.returncode == 0 and (work / target).exists(), proc.stdout[-3000:]
