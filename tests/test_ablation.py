@@ -152,6 +152,7 @@ def test_windowed_metrics_of_a_sine_and_a_run_that_diverged():
     assert np.all(np.isfinite(div.ptp.isel(window=slice(0, 3))))
     assert np.all(np.isnan(div.ptp.isel(window=slice(3, None))))
     assert np.all(np.isnan(div.reverse_spin.isel(window=slice(3, None))))
+    np.testing.assert_allclose(w.single_pocket, 0.0, atol=1e-18)  # every roller in its pocket alike
 
 
 # ------------------------------------------------------------------ rules on synthetic aggregates

@@ -257,6 +257,7 @@ def windowed(ds: xr.Dataset, window: float) -> xr.Dataset:
             "reverse_spin": (spin < 0).mean(axis=(1, 2)) * 100.0,
             "pocket_friction_power": power.mean(axis=1),
             "collective_pocket": np.ptp(pocket.mean(axis=-1), axis=1),
+            "single_pocket": np.ptp(pocket - pocket.mean(axis=-1, keepdims=True), axis=1).max(axis=-1),
         }
     for v in extra.values():
         v[~ok] = np.nan
@@ -275,6 +276,9 @@ def windowed(ds: xr.Dataset, window: float) -> xr.Dataset:
                                        "(Eqs 1, 7, 10); > 0: the friction feeds energy in"}),
         "collective_pocket": (W, extra["collective_pocket"], {
             "units": "rad", "long_name": "PTP of the roller-mean pocket angle mean_j(w_j - phi_c)"}),
+        "single_pocket": (W, extra["single_pocket"], {
+            "units": "rad", "long_name": "largest PTP over the rollers of a roller's pocket angle less the "
+                                         "roller mean (the single-roller pocket modes)"}),
     }, coords={"signal": ("signal", np.array(SIGNALS, dtype=object), {"long_name": "acceleration signal"}),
                "window": ("window", starts, {"units": "s", "long_name": "start of the time window"})})
     out.attrs["window_length"] = window

@@ -391,8 +391,9 @@ def resolution_table(abl: xr.Dataset, res: xr.Dataset) -> pd.DataFrame:
 
 
 def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
-    """What grows in one ablation case: the collective pocket PTP (roller-mean pocket angle) in
-    the first window and at its largest; its fastest growth, the largest log slope fitted over
+    """What grows in one ablation case: the collective pocket PTP (roller-mean pocket angle) and
+    the single-roller pocket PTP (a roller's angle less the mean, largest over the rollers) in
+    the first window and at their largest; their fastest growth, the largest log slope fitted over
     HOLD_WINDOWS consecutive windows (1/s), and the window it starts at; the onset
     (ablation.onset); the first window where over 1 % of the roller samples spin backwards and
     where the pocket friction feeds energy in; the roller slip in the last finite window."""
@@ -400,15 +401,22 @@ def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
 
     run = abl.sel(case=case)
     t_on = float(A.onset(abl.ptp, abl.ptp.sel(case="consistent")).sel(case=case))
-    c = run.collective_pocket.values
     w = abl.window.values
-    growth, start = math.nan, math.nan
-    for k in range(max(0, c.size - HOLD_WINDOWS + 1)):
-        seg = c[k:k + HOLD_WINDOWS]
-        if np.all(np.isfinite(seg)) and np.all(seg > 0):
-            slope = float(np.polyfit(w[k:k + HOLD_WINDOWS], np.log(seg), 1)[0])
-            if not slope <= growth:  # the first finite slope, then any larger one
-                growth, start = slope, float(w[k])
+
+    def fastest(c: np.ndarray) -> tuple[float, float]:
+        growth, start = math.nan, math.nan
+        for k in range(max(0, c.size - HOLD_WINDOWS + 1)):
+            seg = c[k:k + HOLD_WINDOWS]
+            if np.all(np.isfinite(seg)) and np.all(seg > 0):
+                slope = float(np.polyfit(w[k:k + HOLD_WINDOWS], np.log(seg), 1)[0])
+                if not slope <= growth:  # the first finite slope, then any larger one
+                    growth, start = slope, float(w[k])
+        return growth, start
+
+    c = run.collective_pocket.values
+    growth, start = fastest(c)
+    single = run.single_pocket.values if "single_pocket" in run else np.full_like(c, np.nan)
+    s_growth, s_start = fastest(single)
 
     def first(mask: xr.DataArray) -> float:
         return float(abl.window.where(mask).min()) if bool(mask.any()) else math.nan
@@ -417,6 +425,9 @@ def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
     return {"onset [s]": t_on, "collective pocket first [rad]": float(c[0]),
             "collective pocket max [rad]": float(np.nanmax(c)) if np.isfinite(c).any() else math.nan,
             "collective growth rate [1/s]": growth, "fastest growth from [s]": start,
+            "single pocket first [rad]": float(single[0]),
+            "single pocket max [rad]": float(np.nanmax(single)) if np.isfinite(single).any() else math.nan,
+            "single growth rate [1/s]": s_growth, "single fastest growth from [s]": s_start,
             "backward spin from [s]": first(run.reverse_spin > 1.0),
             "friction feeds energy from [s]": first(run.pocket_friction_power > 0),
             "roller slip last [%]": float(slip.isel(window=-1)) if slip.size else math.nan}
