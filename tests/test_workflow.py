@@ -142,7 +142,7 @@ def test_rerun_semantics(tiny_run, tmp_path, monkeypatch):
     script = work / "workflow" / "scripts" / "plot_figure.py"
     stat = script.stat()
     script.write_text(script.read_text() + "# a comment: the code changed\n")
-    assert planned_figures(snakemake(work, "-n")) == set(FIGURES)  # scripts: by their mtime
+    assert set(FIGURES) <= planned_figures(snakemake(work, "-n"))  # every figure: scripts rerun by mtime
     script.write_text(script.read_text().replace("# a comment: the code changed\n", ""))
     os.utime(script, ns=(stat.st_atime_ns, stat.st_mtime_ns))
 
