@@ -156,9 +156,11 @@ def _module_tree(module: str, root: Path) -> tuple[dict[str, list[tuple[str, ast
     defs: dict[str, list[tuple[str, ast.AST]]] = {}
     imports: Imports = {}
     for node in ast.parse(source).body:  # the node's text, as ast.get_source_segment gives it
-        end = lines[node.end_lineno - 1].encode()[:node.end_col_offset].decode()
-        text = "".join(lines[node.lineno - 1:node.end_lineno - 1]) + end if node.end_lineno > node.lineno else (
-            lines[node.lineno - 1].encode()[node.col_offset:node.end_col_offset].decode())
+        first, last = node.lineno - 1, node.end_lineno - 1
+        if last > first:
+            text = "".join(lines[first:last]) + lines[last].encode()[:node.end_col_offset].decode()
+        else:
+            text = lines[first].encode()[node.col_offset:node.end_col_offset].decode()
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
             defs.setdefault(node.name, []).append((text, node))
         elif isinstance(node, ast.Assign | ast.AnnAssign | ast.AugAssign):
