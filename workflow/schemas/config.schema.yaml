@@ -68,8 +68,10 @@ properties:
       Issue 13: the validation case under each printed reading of the paper alone, in pairs and
       reverted (bearstudy.ablation; the switches of bearstudy.params.SWITCHES), PTP/RMS/kurtosis
       in time windows, and the resolution check of the cases near the paper's PTP. Every value
-      is checked by bearstudy.ablation.plan_ablation before any job runs. Absent: no ablation.
-    type: object
+      is checked by bearstudy.ablation.plan_ablation before any job runs. Absent or null: no
+      ablation. The defaults of its keys are the package's (bearstudy.ablation), not restated here.
+    type: [object, "null"]
+    default: null
     additionalProperties: false
     properties:
       description: {type: string, description: "why this ablation"}
