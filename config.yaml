@@ -53,10 +53,10 @@ studies:
   # bearing (variant 'engineering': clearance, contact and pocket damping, ring weight, constant
   # load; docs/model.md) under each ISO 5753-1 clearance group, from a light load (the shaft's own
   # 71 N weight comes on top) to 1000 N, at three speeds.  60 runs of ~4.5 s each on one core.
-  # From a zero start: the equilibrium solve with clearance does not converge at 2 of the 60 points
-  # (CN at 10 N and 1000 r/min, 30 N and 6000 r/min: residual 9.5 and 11.9 N); with damping a
-  # zero start settles within 40 ms (docs/model.md) and the 0.1 s discarded cover it (where both
-  # starts run: RMS within 3 %, slips alike to 4 digits).
+  # From a zero start: when the study was built the equilibrium solve with clearance failed at 3 of
+  # the 60 points (fixed since, equilibrium.py: all 60 converge); with damping a zero start settles
+  # within 40 ms (docs/model.md) and the 0.1 s discarded cover it (where both starts ran: RMS
+  # within 3 %, slips alike to 4 digits).  The README's findings were made from rest.
   clearance:
     description: >
       Issue 9: clearance groups x loads x speeds; the load zone against Harris' rigid-ring
