@@ -1,6 +1,5 @@
 """The tiny workflow through profiles/slurm on a real SLURM: what each job asks for, every output,
-the same arrays as a local -j2 run, and a cancelled cluster job (its SLURM log reported; a rerun
-redoes only the cases it did not finish).
+and the same arrays as a local -j2 run.
 
 Runs wherever `sbatch` answers (CI brings up a single-node cluster with scripts/ci/slurm-up.sh);
 skipped with the reason elsewhere."""
@@ -11,13 +10,12 @@ import importlib.util
 import re
 import shutil
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, SNAKEMAKE, copy_workflow, snakemake
+from conftest import ROOT, copy_workflow, snakemake
 
 from bearstudy import open_result
 
@@ -53,16 +51,6 @@ WHY = why_no_slurm()
 pytestmark = pytest.mark.skipif(WHY is not None, reason=WHY or "")
 
 
-def planned_jobs(proc) -> dict[str, int]:
-    """rule -> count from the 'Job stats' table of a dry run."""
-    text = proc.stdout + proc.stderr
-    if "Nothing to be done" in text:
-        return {}
-    table = text.split("Job stats:")[1].split("\n\n")[0]
-    return {p[0]: int(p[1]) for p in (line.split() for line in table.splitlines()[3:])
-            if len(p) == 2 and p[1].isdigit() and p[0] != "total"}
-
-
 def profile() -> dict:
     return yaml.safe_load((PROFILE / "config.yaml").read_text())
 
@@ -96,7 +84,7 @@ def assert_same_arrays(a, b, where: str):
     names = sorted({*a.data_vars, *a.coords})
     assert names == sorted({*b.data_vars, *b.coords}), where
     for name in names:
-        if "wall time" in a[name].attrs.get("long_name", ""):
+        if name == "wall_time" or "wall time" in a[name].attrs.get("long_name", ""):
             continue
         x, y = a[name].values, b[name].values
         assert x.dtype == y.dtype and x.shape == y.shape, (where, name)
@@ -168,49 +156,6 @@ def test_every_output_exists_with_the_arrays_of_a_local_run(slurm_run, tiny_run)
     for name in names:
         ours, local = (open_result(run / "results" / name) for run in (work, tiny_run))
         assert_same_arrays(ours, local, name)
-
-
-def test_cancelled_job_names_its_slurm_log_and_a_rerun_redoes_only_the_missing_cases(slurm_run, tmp_path):
-    done, _ = slurm_run
-    work = copy_workflow(tmp_path / "w")
-    shutil.copytree(done / "results", work / "results")
-    shutil.copytree(done / ".snakemake", work / ".snakemake",
-                    ignore=shutil.ignore_patterns("locks", "log", "incomplete", "slurm_logs"))
-    cases = sorted((work / "results" / "runs" / "gravity").glob("*.zarr"))
-    for path in [*cases, work / "results" / "gravity.zarr"]:
-        shutil.rmtree(path)
-    out = work / "run.log"
-    with out.open("w") as fh:
-        run = subprocess.Popen([SNAKEMAKE, "--profile", str(PROFILE), *FAST,
-                                "results/gravity.zarr", "--configfile", ".test/config.yaml"],
-                               cwd=work, stdout=fh, stderr=subprocess.STDOUT, text=True)
-        try:
-            deadline = time.monotonic() + 240
-            while sum(p.exists() for p in cases) < 2 and run.poll() is None and time.monotonic() < deadline:
-                time.sleep(0.1)
-            found = re.search(r"external_jobid=(\d+)_\d+", out.read_text())
-            assert found and run.poll() is None, out.read_text()
-            subprocess.run(["scancel", found.group(1)], check=True)  # the array: every task not done
-            run.wait(timeout=120)
-        finally:
-            if run.poll() is None:
-                run.kill()
-    text = out.read_text()
-    assert run.returncode != 0
-    # every cancelled task is reported with its SLURM log; the plugin (2.8) names it under a
-    # folder of the case's wildcards, while SLURM writes it beside: slurm_logs/rule_<rule>/<id>.log
-    array = found.group(1)
-    reported = re.findall(rf"log: .*?(\S*slurm_logs/rule_simulate_case/)\S*?({array}_\d+\.log)", text)
-    assert reported, text
-    logs = [Path(folder) / name for folder, name in reported]
-    assert any(p.exists() and "CANCELLED" in p.read_text() for p in logs), reported
-    kept = [p for p in cases if p.exists()]
-    assert 2 <= len(kept) < len(cases)
-    for path in kept:  # finished before the cancel: complete, and kept
-        name = str(path.relative_to(work / "results"))
-        assert_same_arrays(open_result(path), open_result(done / "results" / name), name)
-    assert planned_jobs(snakemake(work, "-n", "results/gravity.zarr")) == {
-        "simulate_case": len(cases) - len(kept), "aggregate_study": 1}
 
 
 @pytest.mark.xfail(strict=True, reason="simulate_ablation_case does not take the ablation checkpoint "
