@@ -44,12 +44,6 @@ from reference import Reference  # noqa: E402  (the tests' NumPy reference RHS)
 
 
 @njit
-def _rhs_loop(p, y, out, n):
-    for _ in range(n):
-        K.rhs(0.0, y, p, out)
-
-
-@njit
 def _rhs_states_loop(p, states, out, n):
     for k in range(n):
         K.rhs(0.0, states[k % states.shape[0]], p, out)
@@ -58,14 +52,7 @@ def _rhs_states_loop(p, states, out, n):
 def ns_per_rhs(p, y, n=200_000, repeat=5):
     """Seconds per RHS call inside jitted code (no Python call overhead) at one state, best of
     ``repeat``."""
-    out = np.empty_like(y)
-    _rhs_loop(p, y, out, 10)
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.thread_time()
-        _rhs_loop(p, y, out, n)
-        best = min(best, (time.thread_time() - t0) / n)
-    return best
+    return ns_per_rhs_states(p, y[None, :], n, repeat)
 
 
 def ns_per_rhs_states(p, states, n=200_000, repeat=5):
