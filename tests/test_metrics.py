@@ -54,3 +54,21 @@ def test_known_values_of_a_sine():
 
 def test_slip_rate_eq30():
     assert M.slip_rate(100.0, np.array([100.0, 90.0, 110.0])).tolist() == pytest.approx([0, 10, -10])
+
+
+@given(hnp.arrays(np.float64, st.tuples(st.integers(1, 4), st.integers(2, 200)),
+                  elements=st.floats(-1e6, 1e6, allow_subnormal=False)))
+@settings(max_examples=200, deadline=None)
+@pytest.mark.filterwarnings("ignore:Precision loss:RuntimeWarning")  # scipy's, on near-constant draws
+def test_kurtosis_agrees_with_scipy(x):
+    """The NumPy moment ratio (no scipy.stats import in a simulate job) against scipy's, along
+    either axis; NaN for a constant signal, as scipy gives."""
+    from scipy import stats
+
+    for axis in (0, -1):
+        ours = M.kurtosis(x, axis=axis)
+        dev = x - x.mean(axis=axis, keepdims=True)
+        scale = np.max(np.abs(dev), axis=axis, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            theirs = stats.kurtosis(dev / np.where(scale > 0, scale, 1.0), axis=axis, fisher=False, bias=True)
+        np.testing.assert_allclose(ours, theirs, rtol=1e-9, atol=1e-12)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy import stats
 
 
 def ptp(x: np.ndarray, axis: int = -1) -> np.ndarray:
@@ -32,7 +31,16 @@ def kurtosis(x: np.ndarray, axis: int = -1) -> np.ndarray:
     dev = x - np.mean(x, axis=axis, keepdims=True)
     scale = np.max(np.abs(dev), axis=axis, keepdims=True)
     safe = np.where(scale > 0, scale, 1.0)
-    return stats.kurtosis(dev / safe, axis=axis, fisher=True, bias=True) + 3.0
+    # the biased moment ratio m4 / m2^2, as scipy.stats.kurtosis(fisher=False, bias=True)
+    # computes it (tests/test_metrics.py compares); NumPy alone, so that a simulate job does not
+    # import scipy.stats (about 0.25 s per job, issue 11)
+    z = dev / safe
+    z = z - np.mean(z, axis=axis, keepdims=True)
+    z2 = np.square(z)
+    m2 = np.mean(z2, axis=axis)
+    m4 = np.mean(np.square(z2), axis=axis)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(m2 > 0, m4 / np.where(m2 > 0, m2, 1.0) ** 2, np.nan)
 
 
 def slip_rate(pure: float, actual: np.ndarray) -> np.ndarray:
