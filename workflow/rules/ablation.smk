@@ -9,19 +9,37 @@ include: "ablation_common.smk"
 if ABLATION is not None:
 
     rule simulate_ablation_case:
-        """One ablation or resolution run (a divergence is recorded with its time)."""
+        """One ablation run (a divergence is recorded with its time)."""
         output:
-            directory(f"{RESULTS}/runs/{{astudy}}/{{case}}.zarr"),
-        wildcard_constraints:
-            astudy=f"{ba.ABLATION}|{ba.RESOLUTION}",
+            directory(f"{RESULTS}/runs/{ba.ABLATION}/{{case}}.zarr"),
         params:
-            spec=ablation_spec,
+            spec=lambda wildcards: ABLATION.cases[wildcards.case].to_spec(),
         conda:
             "../envs/bearstudy.yaml"
         log:
-            f"{RESULTS}/logs/simulate/{{astudy}}/{{case}}.log",
+            f"{RESULTS}/logs/simulate/{ba.ABLATION}/{{case}}.log",
         benchmark:
-            f"{RESULTS}/benchmarks/simulate/{{astudy}}/{{case}}.tsv"
+            f"{RESULTS}/benchmarks/simulate/{ba.ABLATION}/{{case}}.tsv"
+        threads: 1
+        script:
+            "../scripts/simulate_ablation_case.py"
+
+    rule simulate_resolution_case:
+        """One resolution run.  Which runs there are depends on the ablation's results, so the
+        ablation's aggregate (a checkpoint) is an input: a job that runs elsewhere (a SLURM node)
+        reads the same plan from it."""
+        input:
+            ablation=f"{RESULTS}/{ba.ABLATION}.zarr",
+        output:
+            directory(f"{RESULTS}/runs/{ba.RESOLUTION}/{{case}}.zarr"),
+        params:
+            spec=resolution_spec,
+        conda:
+            "../envs/bearstudy.yaml"
+        log:
+            f"{RESULTS}/logs/simulate/{ba.RESOLUTION}/{{case}}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/simulate/{ba.RESOLUTION}/{{case}}.tsv"
         threads: 1
         script:
             "../scripts/simulate_ablation_case.py"

@@ -14,9 +14,7 @@ def resolution_plan():
     return ba.plan_resolution(config, open_result(store))
 
 
-def ablation_spec(wildcards):
-    if wildcards.astudy == ba.ABLATION:
-        return ABLATION.cases[wildcards.case].to_spec()
+def resolution_spec(wildcards):
     return resolution_plan().cases[wildcards.case].to_spec()
 
 
