@@ -190,3 +190,9 @@ ablation:
       duration: 0.3
       max_step: 1.0e-4
       max_steps: 6000000
+  # Table 2 (m_out), Table 3 (m_in) and Sect 4.1 (gravity) under the case the ablation selects
+  # (bearstudy.ablation.select_for_studies: of the cases within x2 of the paper's PTP, the one with
+  # the fewest printed readings; none within: the closest), at the ablation's settings, with the
+  # levels taken from each run's own onset (report section 6.4).  The paper's grids.
+  under:
+    grids: {m_out: [5, 10, 15], m_in: [5, 10, 15], gravity: [0.2, 0.6, 1, 3, 5]}

@@ -61,3 +61,6 @@ ablation:
       atol: {spin_angle: 1.0e-6, angle: 1.0e-6, displacement: 1.0e-6, spin_speed: 1.0e-6,
              angular_speed: 1.0e-6, velocity: 1.0e-6}
       duration: 0.02
+  # Tables 2-3 and the gravity grid under the reading the ablation selects (tiny grids)
+  under:
+    grids: {m_out: [5, 15], m_in: [5, 15], gravity: [1, 5]}

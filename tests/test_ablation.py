@@ -379,3 +379,82 @@ def test_report_section_renders_without_nan():
     assert "holds the paper's magnitudes" in text and "Eq 1's inertia" in text
     assert "nan" not in text.replace("n/a", "").lower()
     assert "No ablation" in report._readings({})[0]
+
+
+# ------------------------------------------------------------------ the paper's studies under a reading
+def _with_readings(abl: xr.Dataset, readings: dict[str, str]) -> xr.Dataset:
+    return abl.assign_coords(readings=("case", [readings[str(c)] for c in abl.case.values]))
+
+
+def test_studies_run_under_the_simplest_reading_within_the_band_else_the_closest():
+    abl = _with_readings(synthetic_ablation({
+        "consistent": [0.3] * 4, "paper": [90.0] * 4, "pair_beta_slip": [80.0] * 4,
+        "only_beta": [0.3, 0.3, 60.0, 90.0], "only_sign": [5.0] * 4}),
+        {"consistent": "none", "paper": "beta+friction_sign+outer_contact+roller_inertia+slip_speed",
+         "pair_beta_slip": "beta+slip_speed", "only_beta": "beta", "only_sign": "friction_sign"})
+    case, why = A.select_for_studies(abl)
+    # one reading beats two and five, even with fewer windows within the band
+    assert case == "only_beta" and "fewest printed readings" in why and "2 windows" in why
+    none = _with_readings(synthetic_ablation({"consistent": [0.3] * 3, "a": [1.0] * 3, "b": [10.0] * 3}),
+                          {"consistent": "none", "a": "beta", "b": "slip_speed"})
+    case, why = A.select_for_studies(none)
+    assert case == "b" and "closest" in why  # never the consistent model itself
+
+
+def test_plan_under_changes_one_value_of_the_selected_case_at_the_ablations_settings():
+    cfg = full_config()
+    ab = A.plan_ablation(cfg)
+    abl = _with_readings(synthetic_ablation({name: [0.3] * 3 if name == "consistent" else [1.0] * 3
+                                             for name in ab.cases} | {"only_beta": [0.3, 80.0, 90.0]}),
+                         {n: "+".join(ab.cases[n].coords["readings"].split("+")) for n in ab.cases})
+    study = A.plan_under(cfg, abl)
+    grids = cfg["ablation"]["under"]["grids"]
+    assert len(study.cases) == sum(len(v) for v in grids.values())
+    base = ab.cases["only_beta"]
+    for case in study.cases.values():
+        field, value = case.coords["field"], case.coords["value"]
+        assert case.coords["base_case"] == "only_beta" and case.solver == base.solver
+        assert case.params == {**base.params, field: value}
+    cfg["ablation"]["under"] = {"grids": {"m_out": [5, -1]}}
+    with pytest.raises(ConfigError, match=r"ablation.under.grids.m_out.*m_out"):
+        A.plan_ablation(cfg)
+    cfg["ablation"]["under"] = {"grids": {"load": [5]}}
+    with pytest.raises(ConfigError, match=r"ablation.under.grids.load is invalid: allowed are m_out, m_in"):
+        A.plan_ablation(cfg)
+
+
+def synthetic_under(levels: dict[tuple[str, float], list[float]], width=0.1) -> xr.Dataset:
+    """An under-reading aggregate: each (field, value)'s windowed PTP on every signal (RMS = PTP/5)."""
+    keys = list(levels)
+    n = len(next(iter(levels.values())))
+    x = np.array([levels[k] for k in keys], float)
+    ptp = np.repeat(x[:, None, :], len(A.UNDER_SIGNALS), axis=1)
+    dims = ("case", "signal", "window")
+    names = [f"{f}{v:g}" for f, v in keys]
+    return xr.Dataset({"ptp": (dims, ptp), "rms": (dims, ptp / 5),
+                       "diverged": ("case", np.zeros(len(keys), np.int8)),
+                       "failure_time": ("case", np.full(len(keys), np.nan))},
+                      coords={"case": names, "signal": list(A.UNDER_SIGNALS), "window": np.arange(n) * width,
+                              "field": ("case", [f for f, _ in keys]), "value": ("case", [v for _, v in keys])})
+
+
+def test_under_table_levels_from_each_runs_onset_and_ptp_times_mass():
+    abl = synthetic_ablation({"consistent": [0.3] * 6})
+    # constant force amplitude: PTP x mass = 660 N after an onset at 0.2 s; the gravity grid
+    # rises by 30 % at 5 g
+    und = synthetic_under({("m_out", 5.0): [0.3, 0.3, 130, 134, 132, 132],
+                           ("m_out", 15.0): [0.3, 0.3, 0.3, 44, 44, 44],
+                           ("m_in", 5.0): [0.3] * 6, ("m_in", 15.0): [0.3] * 6,
+                           ("gravity", 1.0): [0.3, 50, 50, 50, 50, 50], ("gravity", 5.0): [0.3, 65, 65, 65, 65, 65]})
+    tab = C.under_table(abl, und)
+    row = tab[(tab["field"] == "m_out") & (tab["value"] == 5.0)].iloc[0]
+    assert row["onset [s]"] == pytest.approx(0.2) and row["PTP median"] == pytest.approx(132)
+    assert row["PTP max"] == 134 and row["RMS median"] == pytest.approx(132 / 5)
+    assert row["PTP x mass [N]"] == pytest.approx(660) and row["paper PTP"] == paper.TABLE2[5.0][0]
+    calm = tab[(tab["field"] == "m_in") & (tab["value"] == 5.0)].iloc[0]
+    assert math.isnan(calm["onset [s]"]) and calm["signal"] == "ax_i" and calm["compared with"] == "Table 3"
+    found = C.under_findings(tab)
+    assert found["m_out PTP x mass spread"] == pytest.approx(660 / 660)
+    assert found["m_out PTP change [%]"] == pytest.approx((44 - 132) / 132 * 100)
+    assert found["m_in PTP x mass spread"] == pytest.approx(3.0)
+    assert found["gravity deterioration [%]"] == pytest.approx(30.0)

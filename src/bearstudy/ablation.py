@@ -38,10 +38,19 @@ import xarray as xr
 from . import metrics as M
 from . import paper
 from .params import SWITCHES, VARIANTS
-from .plans import Case, ConfigError, Study, _check_mapping, _check_params, _check_solver
+from .plans import (
+    Case,
+    ConfigError,
+    Study,
+    _check_grid,
+    _check_mapping,
+    _check_params,
+    _check_solver,
+    point_label,
+)
 from .settings import SolverSettings
 
-ABLATION, RESOLUTION = "ablation", "resolution"
+ABLATION, RESOLUTION, UNDER = "ablation", "resolution", "under_reading"
 
 #: Printed readings that cannot run, with the reason: left out of every case.
 EXCLUDED = {"pocket_angle": "docs/model.md (b): with absolute angles Eqs 8 and 11 give up to 1.1e7 N "
@@ -64,6 +73,10 @@ AGREE = 0.2
 ONSET_RISE = 10.0
 #: The signals of the windowed metrics (the paper's pedestal sensors).
 SIGNALS = ("ax_o", "ay_o")
+#: The paper's other studies that can be rerun under a printed reading (``ablation.under``):
+#: Table 2 (m_out), Table 3 (m_in), Sect 4.1 (gravity); Table 3 reads the inner ring.
+UNDER_FIELDS = ("m_out", "m_in", "gravity")
+UNDER_SIGNALS = ("ax_o", "ay_o", "ax_i", "ay_i")
 #: Verdicts of the resolution check.
 CONVERGED, SOLVER_DEPENDENT, NO_RESULT = "converged", "solver-dependent", "no result"
 
@@ -102,7 +115,7 @@ def describe(kind: str, readings: Sequence[str]) -> str:
     return "printed " + " + ".join(readings) + " on the consistent model"
 
 
-_ABLATION_KEYS = ("description", "base", "solver", "kinds", "window", "resolution")
+_ABLATION_KEYS = ("description", "base", "solver", "kinds", "window", "resolution", "under")
 _RESOLUTION_KEYS = ("tighter", "second", "margin", "min_duration", "closest", "ode45", "max_steps",
                     "cover_band")
 
@@ -146,6 +159,7 @@ def plan_ablation(config: Mapping[str, Any]) -> Study | None:
                                  tolerate_divergence=name != "consistent",
                                  description=describe(c["kind"], c["readings"]))
     _resolution_config(config, solver)  # checked before any job runs
+    _under_config(config, base)
     return study
 
 
@@ -218,7 +232,7 @@ def window_edges(times: np.ndarray, sample_rate: float, window: float) -> tuple[
     return times[:count * n:n], n
 
 
-def windowed(ds: xr.Dataset, window: float) -> xr.Dataset:
+def windowed(ds: xr.Dataset, window: float, signals: Sequence[str] = SIGNALS) -> xr.Dataset:
     """Windowed metrics of one run: dims (signal, window); window = start time of each window [s].
 
     A window with any non-finite sample (a run that diverged in or before it) is NaN."""
@@ -232,7 +246,7 @@ def windowed(ds: xr.Dataset, window: float) -> xr.Dataset:
     def cut(a: np.ndarray) -> np.ndarray:  # (time, ...) -> (window, n, ...)
         return a[:k * n].reshape(k, n, *a.shape[1:])
 
-    sig = np.stack([cut(ds[s].values) for s in SIGNALS])  # (signal, window, n)
+    sig = np.stack([cut(ds[s].values) for s in signals])  # (signal, window, n)
     ok = np.all(np.isfinite(sig), axis=(0, 2))
     with np.errstate(all="ignore"):
         data = {"ptp": M.ptp(sig), "rms": M.rms(sig), "kurtosis": M.kurtosis(sig)}
@@ -279,7 +293,7 @@ def windowed(ds: xr.Dataset, window: float) -> xr.Dataset:
         "single_pocket": (W, extra["single_pocket"], {
             "units": "rad", "long_name": "largest PTP over the rollers of a roller's pocket angle less the "
                                          "roller mean (the single-roller pocket modes)"}),
-    }, coords={"signal": ("signal", np.array(SIGNALS, dtype=object), {"long_name": "acceleration signal"}),
+    }, coords={"signal": ("signal", np.array(signals, dtype=object), {"long_name": "acceleration signal"}),
                "window": ("window", starts, {"units": "s", "long_name": "start of the time window"})})
     out.attrs["window_length"] = window
     return out
@@ -296,12 +310,13 @@ def aggregate(study: Study, paths: Mapping[str, str], window: float) -> xr.Datas
 
     parts = []
     failures = {}
+    signals = UNDER_SIGNALS if study.name == UNDER else SIGNALS
     for name, case in study.cases.items():
-        keep = ["ax_o", "ay_o", "spin_speed", "cage_speed", "pocket_angle"]
+        keep = [*signals, "spin_speed", "cage_speed", "pocket_angle"]
         ds = open_result(paths[name], load=False)
         run = ds[keep].load()
         run.attrs = ds.attrs
-        w = windowed(run, window)
+        w = windowed(run, window, signals)
         status = ds.attrs.get("status", "ok")
         if status != "ok":
             failures[name] = ds.attrs.get("failure", "")
@@ -326,9 +341,12 @@ def aggregate(study: Study, paths: Mapping[str, str], window: float) -> xr.Datas
                             setting=("case", [json.dumps(case.solver, sort_keys=True)]))
         parts.append(w)
     out = xr.concat(parts, dim="case", join="outer", combine_attrs="drop")
-    out["case"].attrs["long_name"] = "ablation case" if study.name == ABLATION else "resolution run"
-    out.attrs = {"title": f"bearstudy {study.name}: windowed metrics of the validation case under the "
-                          "paper's printed readings", "study": study.name, "Conventions": "CF-1.10",
+    out["case"].attrs["long_name"] = {ABLATION: "ablation case", RESOLUTION: "resolution run",
+                                      UNDER: "grid point under the selected reading"}[study.name]
+    what = ("Tables 2-3's masses and Sect 4.1's gravities under a printed reading" if study.name == UNDER
+            else "the validation case under the paper's printed readings")
+    out.attrs = {"title": f"bearstudy {study.name}: windowed metrics of {what}", "study": study.name,
+                 "Conventions": "CF-1.10",
                  "window_length": window, "failures": json.dumps(failures),
                  "excluded": json.dumps(EXCLUDED), "paper_ptp": json.dumps(paper.VALIDATION_PTP["simulated"]),
                  "case_params": json.dumps({n: c.params for n, c in study.cases.items()}, default=str)}
@@ -529,6 +547,86 @@ def plan_resolution(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
                 add(group, base_case, f"ode45_tight{f:g}",
                     {**base, "rtol": tight.rtol, "atol": atol, "atol_scale": tight.atol_scale}, "")
     return study
+
+
+# ------------------------------------------------------------------ the paper's studies under a reading
+def _under_config(config: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, list[float]] | None:
+    """The checked ``ablation.under`` block: {grids: {m_out: [...], m_in: [...], gravity: [...]}}
+    (any of the three), or None."""
+    cfg = _check_mapping("ablation", config["ablation"]).get("under")
+    if cfg is None:
+        return None
+    cfg = _check_mapping("ablation.under", cfg)
+    for key in cfg:
+        if key != "grids":
+            raise ConfigError(f"ablation.under.{key} is unknown: allowed is grids")
+    grids = _check_mapping("ablation.under.grids", cfg.get("grids"))
+    if not grids:
+        raise ConfigError("ablation.under.grids is missing: allowed are lists of "
+                          + ", ".join(UNDER_FIELDS))
+    for key in grids:
+        if key not in UNDER_FIELDS:
+            raise ConfigError(f"ablation.under.grids.{key} is invalid: allowed are {', '.join(UNDER_FIELDS)}")
+    grids = {k: _check_grid("ablation.under.grids", {k: v}, (k,))[k] for k, v in grids.items()}
+    for key, values in grids.items():
+        for v in values:
+            _check_params(f"ablation.under.grids.{key}", {**base, key: v, "variant": "consistent"})
+    return grids
+
+
+def select_for_studies(ds: xr.Dataset) -> tuple[str, str]:
+    """The ablation case the paper's other studies are rerun under, and why: of the cases with a
+    window within REACH_FACTOR of the paper's PTP, the one with the fewest printed readings (the
+    simplest explanation), then the most windows within the band, then the closest approach;
+    when no case reaches the band, the closest case.  The baselines' consistent model never."""
+    rc = reach(ds)
+    cases = [str(c) for c in ds.case.values if str(c) != "consistent"]
+    readings = {c: str(ds.readings.sel(case=c).values) for c in cases}
+    n_read = {c: 0 if r == "none" else len(r.split("+")) for c, r in readings.items()}
+    n_in = {c: int(rc.n_inside.sel(case=c)) for c in cases}
+    closest = {c: float(rc.closest.sel(case=c)) for c in cases}
+    closest = {c: v if math.isfinite(v) else math.inf for c, v in closest.items()}
+    inside = [c for c in cases if n_in[c] > 0]
+    if inside:
+        best = min(inside, key=lambda c: (n_read[c], -n_in[c], closest[c]))
+        return best, (f"the case within x{REACH_FACTOR:g} of the paper's PTP with the fewest printed "
+                      f"readings ({readings[best]}; {n_in[best]} windows within the band)")
+    best = min(cases, key=lambda c: (closest[c], n_read[c]))
+    return best, (f"no case comes within x{REACH_FACTOR:g} of the paper's PTP; the closest "
+                  f"(x{REACH_FACTOR ** closest[best]:.3g} away at best)")
+
+
+def plan_under(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
+    """Table 2's m_out, Table 3's m_in and Sect 4.1's gravity grids of ``ablation.under``, each
+    point the selected ablation case (``select_for_studies``) with that one value changed, at
+    the ablation's solver settings (an empty study without the block)."""
+    ab = plan_ablation(config)
+    if ab is None:
+        raise ConfigError("ablation is missing: the studies under a reading need the ablation block")
+    base = next(iter(ab.cases.values()))
+    grids = _under_config(config, {k: v for k, v in base.params.items() if k not in SWITCHES})
+    study = Study(UNDER, ("case",))
+    if not grids:
+        return study
+    base_case, why = select_for_studies(abl)
+    case = ab.cases[base_case]
+    for key, values in grids.items():
+        for v in values:
+            name = f"{key}{point_label(key, v)}"
+            coords = {"case": name, "field": key, "value": float(v), "base_case": base_case, "why": why}
+            study.cases[name] = Case(UNDER, name, coords, {**case.params, key: v}, case.solver, True,
+                                     f"{case.description}; {key} = {v:g}")
+    return study
+
+
+def level_from_onset(ptp: xr.DataArray, metric: xr.DataArray, reference: xr.DataArray) -> dict[str, float]:
+    """One run's onset (``onset`` against the consistent model's windowed PTP ``reference``) and
+    the median and largest of ``metric`` (dims signal, window) over the windows from the onset to
+    the end (every window when there is none: a run that stays calm)."""
+    t = float(onset(ptp, reference))
+    start = t if math.isfinite(t) else float(ptp.window.values[0])
+    sel = metric.where(metric.window >= start - 1e-12)
+    return {"onset": t, "median": sel.median("window", skipna=True), "max": sel.max("window", skipna=True)}
 
 
 # ------------------------------------------------------------------ running one case

@@ -463,3 +463,60 @@ def readings_verdict(abl_table: pd.DataFrame, res_table: pd.DataFrame | None) ->
         line += " The ode45-like DP5(4) setting's level depends on its tolerance (solver-dependent)."
     return {"reproduced": reproduced, "passes (converged)": converged_pass,
             "reached": list(reached["case"]), "ode45": ode, "verdict": line}
+
+
+#: What each grid of the studies under a reading is compared with: the paper's table (value ->
+#: (PTP, RMS)) and the signal the paper reads it on (Table 2: outer ring x; Table 3: inner ring x).
+UNDER_PAPER = {"m_out": ("Table 2", "ax_o", paper.TABLE2), "m_in": ("Table 3", "ax_i", paper.TABLE3)}
+
+
+def under_table(abl: xr.Dataset, und: xr.Dataset) -> pd.DataFrame:
+    """Section 6.4: one row per grid point of the studies under the selected reading: its onset
+    (ablation.onset against the consistent model's windowed PTP), the median and largest PTP and
+    the median RMS of the paper's signal over the windows from its own onset to the end (every
+    window when it has none), PTP x mass for Tables 2-3, and the paper's values beside them."""
+    from . import ablation as A
+
+    ref = abl.ptp.sel(case="consistent")
+    rows = []
+    for case in map(str, und.case.values):
+        run = und.sel(case=case)
+        field, value = str(run.field.values), float(run.value)
+        table, signal, values = UNDER_PAPER.get(field, ("Sect 4.1", "ax_o", {}))
+        lv = A.level_from_onset(run.ptp.sel(signal=list(A.SIGNALS)), run.ptp, ref)
+        lr = A.level_from_onset(run.ptp.sel(signal=list(A.SIGNALS)), run.rms, ref)
+        ptp, rms = float(lv["median"].sel(signal=signal)), float(lr["median"].sel(signal=signal))
+        paper_ptp, paper_rms = values.get(value, (math.nan, math.nan))
+        mass = value if field in UNDER_PAPER else math.nan
+        rows.append({"field": field, "value": value, "compared with": table, "signal": signal,
+                     "onset [s]": lv["onset"], "PTP median": ptp,
+                     "PTP max": float(lv["max"].sel(signal=signal)),
+                     "RMS median": rms, "PTP y median": float(lv["median"].sel(signal="ay_o")),
+                     "PTP x mass [N]": ptp * mass, "paper PTP": paper_ptp, "paper RMS": paper_rms,
+                     "paper PTP x mass [N]": paper_ptp * mass,
+                     "diverged at [s]": float(run.failure_time) if int(run.diverged) else math.nan})
+    return pd.DataFrame(rows)
+
+
+def under_findings(tab: pd.DataFrame) -> dict[str, float]:
+    """The numbers section 6.4 states: the spread of PTP x mass over each mass grid (max / min;
+    the paper's is 1.03 for both tables), the PTP change from the lightest to the heaviest mass
+    (the paper: -66.9 % and -64.1 %), and the gravity grid's largest deterioration against 1 g
+    (Sect 4.1's definition; the paper: 24.1 %); NaN where the grid lacks the points."""
+    out: dict[str, float] = {}
+    for field in UNDER_PAPER:
+        g = tab[tab["field"] == field].sort_values("value")
+        pm = g["PTP x mass [N]"].to_numpy(float)
+        ok = np.isfinite(pm) & (pm > 0)
+        out[f"{field} PTP x mass spread"] = float(pm[ok].max() / pm[ok].min()) if ok.sum() > 1 else math.nan
+        p = g["PTP median"].to_numpy(float)
+        out[f"{field} PTP change [%]"] = (float((p[-1] - p[0]) / p[0] * 100) if len(p) > 1 and
+                                          np.isfinite(p[[0, -1]]).all() else math.nan)
+    g = tab[tab["field"] == "gravity"]
+    one = g[np.isclose(g["value"], 1.0)]["PTP median"]
+    if len(one) and np.isfinite(one.iloc[0]) and len(g) > 1:
+        det = (g["PTP median"] - one.iloc[0]) / one.iloc[0] * 100
+        out["gravity deterioration [%]"] = float(det.max())
+    else:
+        out["gravity deterioration [%]"] = math.nan
+    return out

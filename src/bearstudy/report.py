@@ -289,19 +289,78 @@ def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
                        "second on this machine (the runs of a group differ in step size and cost; the table "
                        "gives each).\n")
     out.append("### 6.4 What it implies for Tables 2-3 and Sect 4.1\n")
-    if verdict["reproduced"]:
-        out.append(f"{', '.join(verdict['reproduced'])} holds the paper's magnitudes as a converged regime: "
-                   "Tables 2-3 and the gravity grid should be rerun under it (not run in this version).\n")
-    else:
-        out.append(
-            "No printed reading holds the paper's magnitudes as a converged regime, so Tables 2-3 and the "
-            "gravity grid were not rerun under one.\n")
-        if verdict["reached"]:
-            out.append(
-                "A response that passes through the paper's PTP while it grows gives whatever PTP the "
-                "moment of reading gives, so it cannot give Tables 2-3's PTP x mass of about 665 N at every "
-                "mass, nor Sect 4.1's changes of at most 24 %, except by chance.\n")
+    und = studies.get(A.UNDER)
+    if und is None or not und.sizes.get("case"):
+        out.append("Tables 2-3 and the gravity grid were not rerun under a printed reading (the config's "
+                   "`ablation.under` block is absent).\n")
+        return out
+    base_case, why = str(und.base_case.values[0]), str(und.why.values[0])
+    groups = {} if rtab is None else rtab.groupby("group")["verdict"].first().to_dict()
+    status = groups.get(base_case, "no resolution run")
+    held = base_case in set(table.loc[table["verdict"] == "holds the paper's magnitudes", "case"])
+    out.append(
+        f"Tables 2-3 and the gravity grid, rerun under `{base_case}` "
+        f"({describe_case(abl, base_case)}), selected by a fixed rule (`ablation.select_for_studies`): "
+        f"{why}. Its resolution check: **{status}**"
+        + ("" if status == A.CONVERGED else
+           " (so every level below carries that solver dependence; the mass and gravity trends are "
+           "compared, not the levels alone)")
+        + ("." if held else "; it does not hold the band for "
+           f"{C.HOLD_WINDOWS} consecutive windows.") + " Each point runs as the ablation does "
+        f"({_solver_text(setting)}, {fmt(float(und.sim_duration.max()))} s); its level is the median "
+        "windowed value from its own onset to the end (every window if it has no onset).\n")
+    utab = C.under_table(abl, und)
+    found = C.under_findings(utab)
+    for field, (name, signal, _) in C.UNDER_PAPER.items():
+        g = utab[utab["field"] == field].sort_values("value")
+        if g.empty:
+            continue
+        shown = pd.DataFrame({
+            f"{field} [kg]": g["value"].map(lambda x: fmt(x, 3)),
+            "onset [s]": g["onset [s]"].map(lambda x: fmt(x, 3)),
+            f"PTP {signal} median / max [m s-2]": [f"{fmt(a, 3)} / {fmt(b, 3)}" for a, b in
+                                                  zip(g["PTP median"], g["PTP max"], strict=True)],
+            f"RMS {signal}": g["RMS median"].map(lambda x: fmt(x, 3)),
+            "PTP x mass [N]": g["PTP x mass [N]"].map(lambda x: fmt(x, 3)),
+            f"paper ({name}) PTP / RMS": [f"{fmt(a, 4)} / {fmt(b, 3)}" for a, b in
+                                          zip(g["paper PTP"], g["paper RMS"], strict=True)],
+            "paper PTP x mass [N]": g["paper PTP x mass [N]"].map(lambda x: fmt(x, 4))})
+        out.append(f"**{name} under `{base_case}`** (signal {signal}):\n")
+        out.append(md_table(shown) + "\n")
+        out.append(f"- PTP x mass varies by x{fmt(found[f'{field} PTP x mass spread'], 3)} over the "
+                   f"grid (the paper's: x{fmt(_paper_mass_spread(field), 3)}); PTP from the lightest "
+                   f"to the heaviest: {fmt(found[f'{field} PTP change [%]'], 3)} % "
+                   f"(the paper: -{fmt(_paper_decrease(field), 3)} %).\n")
+    g = utab[utab["field"] == "gravity"].sort_values("value")
+    if not g.empty:
+        shown = pd.DataFrame({
+            "gravity [g]": g["value"].map(lambda x: fmt(x, 3)),
+            "onset [s]": g["onset [s]"].map(lambda x: fmt(x, 3)),
+            "PTP ax_o median / max [m s-2]": [f"{fmt(a, 3)} / {fmt(b, 3)}" for a, b in
+                                             zip(g["PTP median"], g["PTP max"], strict=True)],
+            "RMS ax_o": g["RMS median"].map(lambda x: fmt(x, 3)),
+            "PTP ay_o median": g["PTP y median"].map(lambda x: fmt(x, 3)),
+            "diverged at [s]": g["diverged at [s]"].map(lambda x: fmt(x, 4))})
+        out.append(f"**Sect 4.1 (gravity) under `{base_case}`** (signal ax_o):\n")
+        out.append(md_table(shown) + "\n")
+        out.append(f"- Largest deterioration of the PTP against 1 g: "
+                   f"{fmt(found['gravity deterioration [%]'], 3)} % (the paper: "
+                   f"{paper.GRAVITY_DETERIORATION['ptp']} %).\n")
     return out
+
+
+def describe_case(abl: xr.Dataset, case: str) -> str:
+    return str(abl.description.sel(case=case).values) if "description" in abl else case
+
+
+def _paper_mass_spread(field: str) -> float:
+    table = paper.TABLE2 if field == "m_out" else paper.TABLE3
+    pm = [m * v[0] for m, v in table.items()]
+    return max(pm) / min(pm)
+
+
+def _paper_decrease(field: str) -> float:
+    return (paper.TABLE2_DECREASE if field == "m_out" else paper.TABLE3_DECREASE)["ptp"]
 
 
 def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, float] | None = None) -> str:

@@ -1,6 +1,7 @@
 # Issue 13: the paper's printed readings alone, in pairs and reverted (the `ablation` block of the
-# config), and the resolution check of the cases near the paper's PTP (bearstudy.ablation).
-# The resolution runs depend on the ablation's results, so its aggregate is a checkpoint.
+# config), the resolution check of the cases near the paper's PTP, and Tables 2-3 and the gravity
+# grid under the reading the ablation selects (bearstudy.ablation).  The resolution and the
+# under-reading runs depend on the ablation's results, so its aggregate is a checkpoint.
 
 
 include: "ablation_common.smk"
@@ -44,6 +45,25 @@ if ABLATION is not None:
         script:
             "../scripts/simulate_ablation_case.py"
 
+    rule simulate_under_case:
+        """One grid point of Table 2, Table 3 or Sect 4.1 under the reading selected from the
+        ablation's results (bearstudy.ablation.select_for_studies): the checkpoint is an input."""
+        input:
+            ablation=f"{RESULTS}/{ba.ABLATION}.zarr",
+        output:
+            directory(f"{RESULTS}/runs/{ba.UNDER}/{{case}}.zarr"),
+        params:
+            spec=under_spec,
+        conda:
+            "../envs/bearstudy.yaml"
+        log:
+            f"{RESULTS}/logs/simulate/{ba.UNDER}/{{case}}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/simulate/{ba.UNDER}/{{case}}.tsv"
+        threads: 1
+        script:
+            "../scripts/simulate_ablation_case.py"
+
     checkpoint aggregate_ablation:
         """The ablation's windowed metrics (dims case, signal, window)."""
         input:
@@ -79,6 +99,25 @@ if ABLATION is not None:
             f"{RESULTS}/logs/aggregate/{ba.RESOLUTION}.log",
         benchmark:
             f"{RESULTS}/benchmarks/aggregate/{ba.RESOLUTION}.tsv"
+        script:
+            "../scripts/aggregate_ablation.py"
+
+    rule aggregate_under:
+        """The windowed metrics of the studies under the selected reading (dims case, signal, window)."""
+        input:
+            under_stores,
+        output:
+            directory(f"{RESULTS}/{ba.UNDER}.zarr"),
+        params:
+            name=ba.UNDER,
+            specs=under_specs,
+            window=ba.window_length(config["ablation"]),
+        conda:
+            "../envs/bearstudy.yaml"
+        log:
+            f"{RESULTS}/logs/aggregate/{ba.UNDER}.log",
+        benchmark:
+            f"{RESULTS}/benchmarks/aggregate/{ba.UNDER}.tsv"
         script:
             "../scripts/aggregate_ablation.py"
 

@@ -93,6 +93,20 @@ properties:
           max_steps: {type: integer, description: "step budget of the resolution runs"}
           cover_band: {type: boolean, description: "run past the first window within x2 of the paper too"}
           ode45: {type: object, description: "the ode45-like setting and its cases (cases: ablation case names)"}
+      under:
+        type: object
+        additionalProperties: false
+        description: >
+          Tables 2-3 and the gravity grid under the case the ablation selects
+          (bearstudy.ablation.plan_under, select_for_studies)
+        properties:
+          grids:
+            type: object
+            additionalProperties: false
+            properties:
+              m_out: {type: array, items: {type: number}, minItems: 1, description: "Table 2's masses [kg]"}
+              m_in: {type: array, items: {type: number}, minItems: 1, description: "Table 3's masses [kg]"}
+              gravity: {type: array, items: {type: number}, minItems: 1, description: "Sect 4.1's gravities [g]"}
   measured:
     description: >
       Optional measured signal to overlay on Fig 4: a CSV with columns time [s], ax, ay [m s-2].
