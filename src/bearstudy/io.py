@@ -34,8 +34,10 @@ import warnings
 import zlib
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import xarray as xr
+if TYPE_CHECKING:  # xarray is imported where a store is read (the check of a target needs none)
+    import xarray as xr
 
 MARKER = "bearstudy_version"  # attribute every complete bearstudy store carries
 ORDER = "bearstudy_variables"  # the data variables in the order they were written
@@ -276,6 +278,8 @@ def open_result(path: str | os.PathLike, load: bool = True, verify: bool | None 
     """Open a bearstudy zarr store; a missing, truncated, corrupt or foreign store raises
     ResultError.  Every file of the store's manifest must be there with its size; ``verify``
     (default: ``load``) also checks each file's checksum."""
+    import xarray as xr
+
     path = Path(path)
     verify = load if verify is None else verify
     if not path.exists():
