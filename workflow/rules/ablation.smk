@@ -10,7 +10,10 @@ include: "ablation_common.smk"
 if ABLATION is not None:
 
     rule simulate_ablation_case:
-        """One ablation run (a divergence is recorded with its time)."""
+        """One ablation run (a divergence is recorded with its time).  The longest runs of the
+        workflow, and the resolution and under-reading runs wait for all of them: they go first,
+        so that the short grid cases fill the cores at the end instead of the long ones."""
+        priority: 3
         output:
             directory(f"{RESULTS}/runs/{ba.ABLATION}/{{case}}.zarr"),
         params:
@@ -29,6 +32,7 @@ if ABLATION is not None:
         """One resolution run.  Which runs there are depends on the ablation's results, so the
         ablation's aggregate (a checkpoint) is an input: a job that runs elsewhere (a SLURM node)
         reads the same plan from it."""
+        priority: 2
         input:
             ablation=f"{RESULTS}/{ba.ABLATION}.zarr",
         output:
@@ -48,6 +52,7 @@ if ABLATION is not None:
     rule simulate_under_case:
         """One grid point of Table 2, Table 3 or Sect 4.1 under the reading selected from the
         ablation's results (bearstudy.ablation.select_for_studies): the checkpoint is an input."""
+        priority: 2
         input:
             ablation=f"{RESULTS}/{ba.ABLATION}.zarr",
         output:
@@ -66,6 +71,7 @@ if ABLATION is not None:
 
     checkpoint aggregate_ablation:
         """The ablation's windowed metrics (dims case, signal, window)."""
+        priority: 3
         input:
             [case_store(ba.ABLATION, name) for name in ABLATION.cases],
         output:
