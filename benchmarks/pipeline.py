@@ -30,21 +30,33 @@ SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
 
 
 def run(work: Path, jobs: int, config: str, env: dict[str, str], *extra: str) -> float:
+    """One snakemake run; its progress lines ('12 of 226 steps (5%) done') go to stderr as they
+    come, with the elapsed time, and its whole log to ``work/snakemake.log``."""
     start = time.perf_counter()
-    proc = subprocess.run([SNAKEMAKE, f"-j{jobs}", *extra, "--configfile", config], cwd=work, env=env,
-                          capture_output=True, text=True)
+    log = work / "snakemake.log"
+    with open(log, "w") as out:
+        proc = subprocess.Popen([SNAKEMAKE, f"-j{jobs}", *extra, "--configfile", config], cwd=work, env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        for line in proc.stdout:
+            out.write(line)
+            if "steps (" in line and "done" in line:
+                print(f"  [{time.perf_counter() - start:7.0f} s] {line.strip()}", file=sys.stderr, flush=True)
+        rc = proc.wait()
     wall = time.perf_counter() - start
-    if proc.returncode != 0:
-        sys.exit(f"snakemake failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    if rc != 0:
+        sys.exit(f"snakemake failed (exit {rc}):\n{log.read_text()[-3000:]}")
     return wall
 
 
 def breakdown(work: Path) -> pd.DataFrame:
     rows = []
     for tsv in (work / "results" / "benchmarks").rglob("*.tsv"):
-        rule = tsv.relative_to(work / "results" / "benchmarks").parts[0]
+        parts = tsv.relative_to(work / "results" / "benchmarks").parts
+        rule = "report" if parts[0].endswith(".tsv") else parts[0]
+        if rule == "simulate":  # one line per study: the grids, the ablation and its follow-ups
+            rule = f"simulate {parts[1]}"
         df = pd.read_csv(tsv, sep="\t")
-        rows.append({"rule": "report" if rule.endswith(".tsv") else rule, "s": float(df["s"].iloc[-1])})
+        rows.append({"rule": rule, "s": float(df["s"].iloc[-1])})
     df = pd.DataFrame(rows)
     table = df.groupby("rule")["s"].agg(jobs="count", total="sum", mean="mean", max="max")
     return table.sort_values("total", ascending=False)
@@ -107,9 +119,9 @@ def main() -> None:
     table = breakdown(work)
     n_jobs = int(table["jobs"].sum())
     print(f"config {args.config}, -j{args.jobs}, {os.cpu_count()} cores: {n_jobs} jobs")
-    print(f"{'rule':<18}{'jobs':>6}{'total s':>10}{'mean s':>9}{'max s':>9}")
+    print(f"{'rule':<26}{'jobs':>6}{'total s':>10}{'mean s':>9}{'max s':>9}")
     for rule, row in table.iterrows():
-        print(f"{rule:<18}{int(row.jobs):>6}{row.total:>10.1f}{row['mean']:>9.2f}{row['max']:>9.2f}")
+        print(f"{rule:<26}{int(row.jobs):>6}{row.total:>10.1f}{row['mean']:>9.2f}{row['max']:>9.2f}")
     busy = float(table["total"].sum())
     cache = "warm" if args.warm_cache else "cold"
     print(f"total wall, numba cache {cache}: {cold:.1f} s ({cold / 60:.2f} min); job time summed "
