@@ -20,13 +20,6 @@ from conftest import ROOT, copy_workflow, snakemake
 from bearstudy import open_result
 
 PROFILE = ROOT / "profiles" / "slurm"
-#: What cannot run on a cluster today: the resolution cases' params read the ablation checkpoint,
-#: which their rule (simulate_ablation_case, workflow/rules/ablation.smk) does not take as input,
-#: so each such job fails on its node with "Rule parameter depends on checkpoint but checkpoint
-#: output is not defined as input file for the rule"; the report needs them.  Everything else is
-#: run and compared; test_a_resolution_case_runs_on_a_cluster fails (strict xfail) once that is
-#: fixed, and then this exclusion goes.
-NOT_ON_CLUSTER = ("resolution", "report")
 #: test-only settings: poll SLURM every second instead of after 40 s
 FAST = ("--slurm-init-seconds-before-status-checks", "1", "--seconds-between-status-checks", "1")
 
@@ -55,28 +48,21 @@ def profile() -> dict:
     return yaml.safe_load((PROFILE / "config.yaml").read_text())
 
 
-def on_cluster(path: Path) -> bool:
-    return not any(part.startswith(NOT_ON_CLUSTER) for part in path.parts)
-
-
 def stores(run: Path) -> list[str]:
     res = run / "results"
-    return sorted(str(p.relative_to(res)) for p in [*res.glob("*.zarr"), *res.glob("runs/*/*.zarr")]
-                  if on_cluster(p.relative_to(res)))
+    return sorted(str(p.relative_to(res)) for p in [*res.glob("*.zarr"), *res.glob("runs/*/*.zarr")])
+
+
+def case_stores(run: Path) -> dict[str, int]:
+    """Every case store of a run and when it was written (its zarr.json, ns)."""
+    res = run / "results"
+    return {str(p.relative_to(run)): (p / "zarr.json").stat().st_mtime_ns
+            for p in res.glob("runs/*/*.zarr")}
 
 
 def output_files(run: Path) -> set[str]:
     res = run / "results"
-    return {str(p.relative_to(res)) for p in res.rglob("*")
-            if p.is_file() and "benchmarks" not in p.parts and on_cluster(p.relative_to(res))}
-
-
-def targets(run: Path) -> list[str]:
-    """Every study store, figure and table of a run (NOT_ON_CLUSTER aside)."""
-    res = run / "results"
-    return sorted(f"results/{p.relative_to(res)}" for p in
-                  [*res.glob("*.zarr"), *res.glob("figures/*"), *res.glob("tables/*")]
-                  if on_cluster(p.relative_to(res)))
+    return {str(p.relative_to(res)) for p in res.rglob("*") if p.is_file() and "benchmarks" not in p.parts}
 
 
 def assert_same_arrays(a, b, where: str):
@@ -121,9 +107,9 @@ def sbatch_calls(text: str) -> list[dict]:
 
 @pytest.fixture(scope="module")
 def slurm_run(tmp_path_factory, tiny_run) -> tuple[Path, str]:
-    """The tiny workflow run through profiles/slurm (NOT_ON_CLUSTER aside); its directory and output."""
+    """The whole tiny workflow run through profiles/slurm; its directory and output."""
     work = copy_workflow(tmp_path_factory.mktemp("slurm"))
-    proc = snakemake(work, "--profile", str(PROFILE), *FAST, "--verbose", *targets(tiny_run), timeout=1500)
+    proc = snakemake(work, "--profile", str(PROFILE), *FAST, "--verbose", timeout=1500)
     return work, proc.stdout + proc.stderr
 
 
@@ -138,10 +124,11 @@ def test_every_job_asks_for_what_it_uses(slurm_run, tiny_run):
 
     calls = sbatch_calls(log)
     cases = [c for c in calls if c["rule"] in case_rules]
-    n_cases = len([p for p in stores(tiny_run) if p.startswith("runs/")])
+    n_cases = len(case_stores(tiny_run))
     # the cases went as arrays, a few sbatch calls for all of them, one task per case
     assert sum(c["tasks"] for c in cases) == n_cases and len(cases) < n_cases / 4
     assert all(c["array"] for c in cases if c["tasks"] > 1) and any(c["tasks"] > 10 for c in cases)
+    assert {"simulate_ablation_case", "simulate_resolution_case"} <= {c["rule"] for c in cases}
     for c in calls:
         # one CPU, the memory of one case (an array adds the plugin's small payload fudge), its runtime
         assert c["cpus"] == prof["cores"] == 1 and c["minutes"] == runtime(c["rule"]), c
@@ -153,20 +140,7 @@ def test_every_output_exists_with_the_arrays_of_a_local_run(slurm_run, tiny_run)
     assert output_files(work) == output_files(tiny_run)
     names = stores(tiny_run)
     assert stores(work) == names and len(names) > 30
+    assert any(n.startswith("runs/resolution/") for n in names) and "resolution.zarr" in names
     for name in names:
         ours, local = (open_result(run / "results" / name) for run in (work, tiny_run))
         assert_same_arrays(ours, local, name)
-
-
-@pytest.mark.xfail(strict=True, reason="simulate_ablation_case does not take the ablation checkpoint "
-                   "as input, and a resolution case's params read it: fails on a node (see NOT_ON_CLUSTER)")
-def test_a_resolution_case_runs_on_a_cluster(slurm_run, tiny_run, tmp_path):
-    done, _ = slurm_run
-    work = copy_workflow(tmp_path / "w")
-    shutil.copytree(done / "results", work / "results")
-    shutil.copytree(done / ".snakemake", work / ".snakemake",
-                    ignore=shutil.ignore_patterns("locks", "log", "incomplete", "slurm_logs"))
-    case = sorted((tiny_run / "results" / "runs" / "resolution").glob("*.zarr"))[0]
-    target = f"results/runs/resolution/{case.name}"
-    proc = snakemake(work, "--profile", str(PROFILE), *FAST, target, check=False)
-    assert proc.returncode == 0 and (work / target).exists(), proc.stdout[-3000:]

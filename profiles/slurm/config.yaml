@@ -3,11 +3,14 @@
 # Run:       .venv/bin/snakemake --profile profiles/slurm        (README: "On a SLURM cluster")
 #
 # What each SLURM job asks for (tests/test_slurm.py checks the plugin's sbatch calls against it):
-#   * the cases (simulate_case, simulate_ablation_case) go as SLURM job arrays, one sbatch call
-#     for all the cases of a rule that are ready, one array task per case; every task asks for
-#     one case: --cpus-per-task=1 --mem 1000 (+1 MB per MB of the encoded job list, the plugin's
-#     "memory fudge") -t 2 (30 for an ablation case).
+#   * the cases (simulate_case, simulate_ablation_case, simulate_resolution_case,
+#     simulate_under_case) go as SLURM job arrays, one sbatch call for all the cases of a rule
+#     that are ready, one array task per case; every task asks for one case: --cpus-per-task=1
+#     --mem 1000 (+1 MB per MB of the encoded job list, the plugin's "memory fudge") -t 2 (30 for
+#     an ablation, resolution or under-reading case).
 #   * every other job (aggregation, figures, tables, report): --cpus-per-task=1 --mem 1000 -t 5.
+#   * a resolution or under-reading case reads the ablation's aggregate (a checkpoint,
+#     results/ablation.zarr) as its input, so its array goes once the ablation is aggregated.
 # Why arrays, not Snakemake groups: a group job of N cases asks for N CPUs and N x the memory by
 # default (Snakemake sums the resources of a group's jobs as if they ran at once), while the
 # plugin runs a group's jobs one after another (its inner Snakemake runs with --jobs 1): 20 CPUs
@@ -41,7 +44,16 @@ set-resources:
     runtime: 2           # minutes per case: the slowest full-config grid case takes 42 s
   simulate_ablation_case:
     runtime: 30          # up to 303 s of wall per simulated second (docs/reproduction.md) x 2.5 s
-slurm-array-jobs: "simulate_case,simulate_ablation_case"
+  simulate_resolution_case:
+    # minutes per case: a run lasts max(onset + margin, min_duration), at most the ablation's 2.5 s
+    # (config.yaml, ablation.resolution).  RK4 at h/100^(1/4) = 0.063 us takes 3.2x the steps of
+    # the ablation's h = 0.2 us (21-46 s of wall per simulated second): 66-145 s/s, so ~100-220 s
+    # for the ~1.5 simulated s of the longest such run; DOP853 with steps <= 2 us, up to 303 s/s
+    # for a runaway case (docs/reproduction.md): 2.5 s of it would take 13 min.  30 covers both.
+    runtime: 30
+  simulate_under_case:
+    runtime: 30          # a grid point under the selected reading: an ablation case's solver and length
+slurm-array-jobs: "simulate_case,simulate_ablation_case,simulate_resolution_case,simulate_under_case"
 # Job status: `squeue` works on every cluster, with or without an accounting database
 # (slurmdbd), as long as SLURM keeps finished jobs listed for MinJobAge (default 300 s) seconds.
 # `sacct` (the plugin's default whenever the binary is installed) sees no job at all where no
