@@ -76,6 +76,16 @@ def _diverged_store(tmp_path):
     return write_result(run_case(case), tmp_path / "budget.zarr")
 
 
+def test_a_diverged_run_records_the_wall_time_it_integrated(tmp_path):
+    """What a diverged run cost is kept (benchmarks/pipeline.py counts it as integration), while
+    its counters stay -1 as before."""
+    from bearstudy import open_result
+
+    ds = open_result(_diverged_store(tmp_path))
+    assert ds.attrs["status"] == "diverged" and ds.attrs["n_accepted"] == -1
+    assert 0 < ds.attrs["wall_time_integrate"] < 60
+
+
 def test_show_a_diverged_run_says_so(tmp_path, capsys):
     store = _diverged_store(tmp_path)
     assert main(["show", str(store)]) == 0

@@ -118,7 +118,9 @@ def diverged_dataset(params: Params, settings: SolverSettings, err: SimulationEr
     if err.partial is not None:
         n_ok = err.partial[1].shape[0]
         states[:n_ok] = err.partial[1]
-    stats = {"n_accepted": -1, "n_rejected": -1, "n_rhs": -1, "wall_time_integrate": np.nan}
+    # the wall time integrated up to the fault, where the fault came from the integrator
+    stats = {"n_accepted": -1, "n_rejected": -1, "n_rhs": -1,
+             "wall_time_integrate": float(getattr(err, "wall_time_integrate", np.nan))}
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # NaN samples: the metrics are replaced below
         ds = build_dataset(params, settings, times, states, stats)

@@ -116,6 +116,7 @@ def integrate(params: Params, settings: SolverSettings, y0: np.ndarray | None = 
             if status != I.STATUS_OK:
                 err = _fail(status, info, params.Z, y)
                 err.partial = (times[:i_sample].copy(), out[:i_sample].copy())
+                err.wall_time_integrate = time.perf_counter() - start  # what the run cost up to the fault
                 raise err
             if bar is not None:
                 bar.update(float(t_end) - bar.n)
