@@ -8,6 +8,7 @@ import json
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 import yaml
@@ -435,7 +436,8 @@ def synthetic_under(levels: dict[tuple[str, float], list[float]], width=0.1) -> 
                        "diverged": ("case", np.zeros(len(keys), np.int8)),
                        "failure_time": ("case", np.full(len(keys), np.nan))},
                       coords={"case": names, "signal": list(A.UNDER_SIGNALS), "window": np.arange(n) * width,
-                              "field": ("case", [f for f, _ in keys]), "value": ("case", [v for _, v in keys])})
+                              "field": ("case", [f for f, _ in keys]),
+                              "value": ("case", [v for _, v in keys])})
 
 
 def test_under_table_levels_from_each_runs_onset_and_ptp_times_mass():
@@ -445,7 +447,8 @@ def test_under_table_levels_from_each_runs_onset_and_ptp_times_mass():
     und = synthetic_under({("m_out", 5.0): [0.3, 0.3, 130, 134, 132, 132],
                            ("m_out", 15.0): [0.3, 0.3, 0.3, 44, 44, 44],
                            ("m_in", 5.0): [0.3] * 6, ("m_in", 15.0): [0.3] * 6,
-                           ("gravity", 1.0): [0.3, 50, 50, 50, 50, 50], ("gravity", 5.0): [0.3, 65, 65, 65, 65, 65]})
+                           ("gravity", 1.0): [0.3, 50, 50, 50, 50, 50],
+                           ("gravity", 5.0): [0.3, 65, 65, 65, 65, 65]})
     tab = C.under_table(abl, und)
     row = tab[(tab["field"] == "m_out") & (tab["value"] == 5.0)].iloc[0]
     assert row["onset [s]"] == pytest.approx(0.2) and row["PTP median"] == pytest.approx(132)
@@ -458,3 +461,21 @@ def test_under_table_levels_from_each_runs_onset_and_ptp_times_mass():
     assert found["m_out PTP change [%]"] == pytest.approx((44 - 132) / 132 * 100)
     assert found["m_in PTP x mass spread"] == pytest.approx(3.0)
     assert found["gravity deterioration [%]"] == pytest.approx(30.0)
+
+
+def test_verdict_names_the_case_nearest_to_convergence_with_its_spread():
+    abl_table = pd.DataFrame({"case": ["consistent", "only_beta", "only_slip"],
+                              "windows within x2": [0, 11, 2],
+                              "verdict": ["stays below", "holds the paper's magnitudes",
+                                          "passes through the paper's magnitudes"]})
+
+    def group(case, d, onset_ok=True):
+        return [{"group": case, "setting": s, "onset [s]": 0.9, "dPTP": x, "dRMS": x / 2,
+                 "onset agrees": onset_ok, "diverged": False, "verdict": A.SOLVER_DEPENDENT}
+                for s, x in zip(("run", "tight10"), (0.0, d), strict=True)]
+
+    res = pd.DataFrame(group("only_beta", 0.23) + group("only_slip", 0.05, onset_ok=False))
+    v = C.readings_verdict(abl_table, res)
+    assert v["reproduced"] == [] and "no converged reproduction" in v["verdict"]
+    # only_slip agrees better but does not hold the band, and its onsets differ: not named
+    assert "Nearest to one: `only_beta`" in v["verdict"] and "within 23 %" in v["verdict"]

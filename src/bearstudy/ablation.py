@@ -28,6 +28,7 @@ import itertools
 import json
 import math
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict
 from typing import Any
@@ -426,7 +427,8 @@ def compare_runs(ptp: Mapping[str, np.ndarray], rms: Mapping[str, np.ndarray], w
     sel = windows >= start - 1e-12
 
     def levels(key):
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # a diverged run's all-NaN windows: NaN
             return (np.nanmedian(ptp[key][:, sel], axis=1) if sel.any() else np.full(2, np.nan),
                     np.nanmedian(rms[key][:, sel], axis=1) if sel.any() else np.full(2, np.nan))
 

@@ -433,6 +433,23 @@ def mechanism(abl: xr.Dataset, case: str) -> dict[str, float]:
             "roller slip last [%]": float(slip.isel(window=-1)) if slip.size else math.nan}
 
 
+def _nearest_converged(res_table: pd.DataFrame | None, held: list[str]) -> dict[str, float] | None:
+    """Of the cases that hold the paper's magnitudes, the one whose resolution runs all agree on the
+    onset and whose largest level difference (PTP or RMS, x or y) from its ablation run is the
+    smallest: {case, onset, spread}; None when no such case has a complete resolution group."""
+    if res_table is None or res_table.empty:
+        return None
+    best = None
+    for case in held:
+        g = res_table[res_table["group"] == case]
+        if g.empty or g["diverged"].any() or not g["onset agrees"].all():
+            continue
+        spread = float(np.nanmax(np.r_[g["dPTP"].to_numpy(float), g["dRMS"].to_numpy(float)]))
+        if best is None or spread < best["spread"]:
+            best = {"case": case, "onset": float(g["onset [s]"].iloc[0]), "spread": spread}
+    return best
+
+
 def readings_verdict(abl_table: pd.DataFrame, res_table: pd.DataFrame | None) -> dict[str, object]:
     """Section 6's one-line verdict from the ablation and resolution tables, by fixed rules: a
     reading reproduces the paper's magnitudes when its case holds them (HOLD_WINDOWS) and its
@@ -457,6 +474,12 @@ def readings_verdict(abl_table: pd.DataFrame, res_table: pd.DataFrame | None) ->
     elif len(reached):
         line = (f"{', '.join(reached['case'])} reaches the paper's magnitudes only at settings that "
                 "do not agree (solver-dependent, or no resolution result): no converged reproduction.")
+        near = _nearest_converged(res_table, list(held["case"]))
+        if near is not None:
+            line += (f" Nearest to one: `{near['case']}`, which holds them, with its onset at "
+                     f"{near['onset']:.3g} s at every setting and its level after onset within "
+                     f"{100 * near['spread']:.0f} % of its ablation run at every setting (the rule asks "
+                     f"{100 * A.AGREE:.0f} %).")
     else:
         line = "No printed reading, alone, in pairs or reverted, reaches the paper's magnitudes."
     if ode and any(v == A.SOLVER_DEPENDENT for v in ode.values()):

@@ -336,6 +336,7 @@ def _readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
         shown = pd.DataFrame({
             "gravity [g]": g["value"].map(lambda x: fmt(x, 3)),
             "onset [s]": g["onset [s]"].map(lambda x: fmt(x, 3)),
+            "onset x gravity [g s]": (g["onset [s]"] * g["value"]).map(lambda x: fmt(x, 3)),
             "PTP ax_o median / max [m s-2]": [f"{fmt(a, 3)} / {fmt(b, 3)}" for a, b in
                                              zip(g["PTP median"], g["PTP max"], strict=True)],
             "RMS ax_o": g["RMS median"].map(lambda x: fmt(x, 3)),
