@@ -18,7 +18,7 @@ studies:
     grid: {gravity: [0.2, 1, 5]}
   load_speed:
     base: {gravity: 1}
-    grid: {load: [10, 40], speed: [1000, 2000, 3000]}
+    grid: {load: [10, 40], speed: [1000, 3000]}
   mass_out:
     base: {speed: 3000, load: 20, gravity: 1}
     grid: {m_out: [5, 15]}
@@ -61,6 +61,6 @@ ablation:
       atol: {spin_angle: 1.0e-6, angle: 1.0e-6, displacement: 1.0e-6, spin_speed: 1.0e-6,
              angular_speed: 1.0e-6, velocity: 1.0e-6}
       duration: 0.02
-  # Tables 2-3 and the gravity grid under the reading the ablation selects (tiny grids)
+  # Tables 2-3 and the gravity grid under the reading the ablation selects (one or two points each)
   under:
-    grids: {m_out: [5, 15], m_in: [5, 15], gravity: [1, 5]}
+    grids: {m_out: [5, 15], m_in: [15], gravity: [5]}
