@@ -65,9 +65,11 @@ def windowed_ptp(abl: xr.Dataset, resolution: xr.Dataset | None = None):
         ax.set_ylabel(f"PTP of {sig} per {width:g} s window [m s-2]")
         ax.grid(True, which="both", alpha=0.3)
     axes[-1].set_xlabel("time [s] (window centre)")
-    axes[0].set_title("Ablation of the paper's printed readings at 3000 r/min, 20 N, 1 g "
-                      "(x: the run diverged there)")
-    axes[0].legend(fontsize=6.5, ncol=4, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+    # over the whole figure (constrained layout keeps it inside): over the axes alone it is wider
+    # than the axes that the legend leaves, and was cut at the left edge
+    fig.suptitle("Ablation of the paper's printed readings at 3000 r/min, 20 N, 1 g "
+                 "(x: the run diverged there)")
+    axes[0].legend(fontsize=7, ncol=2, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
     return fig
 
 
