@@ -319,3 +319,11 @@ def test_an_unexpected_exception_is_still_one_line(tmp_path, capsys, monkeypatch
     _one_error_line(capsys, "internal error: KeyError", "--debug")
     with pytest.raises(KeyError):
         main(["--debug", "show", str(tmp_path)])
+
+
+def test_modes_reads_numbers_as_simulate_does(capsys):
+    """--speed 3_000 would be 3000.0 to float(); the field's parser refuses it, in one line."""
+    assert main(["modes", "--speed", "3_000"]) == 2
+    _one_error_line(capsys, "speed = '3_000' is invalid")
+    assert main(["modes", "--gravity", "-1"]) == 2
+    _one_error_line(capsys, "gravity = -1.0 is invalid")

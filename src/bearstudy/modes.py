@@ -477,25 +477,11 @@ def campbell(speeds: Sequence[float], *, at: str = "peak", progress: bool = Fals
 
 # ------------------------------------------------------------------ CLI: bearstudy modes
 def _parse_set(items: Sequence[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ParameterError(f"--set {item!r} is invalid: allowed is NAME=VALUE")
-        spec = FIELDS.get(key)
-        if spec is not None and spec.choices is not None:
-            if set(spec.choices) == {False, True}:
-                if value.lower() not in ("true", "false", "1", "0"):
-                    raise ParameterError(f"{key} = {value!r} is invalid: allowed is true or false")
-                out[key] = value.lower() in ("true", "1")
-            else:
-                out[key] = value
-        else:
-            try:
-                out[key] = float(value)
-            except ValueError:
-                raise ParameterError(f"{key} = {value!r} is invalid: allowed is a number") from None
-    return out
+    """``--set NAME=VALUE`` as ``bearstudy simulate`` reads it (``Field.parse``: decimal literals,
+    named values, the field's range)."""
+    from .cli import _parse_set as parse
+
+    return parse(items)
 
 
 def add_cli(subparsers: Any) -> argparse.ArgumentParser:
@@ -504,9 +490,10 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
         "modes", help="modes of the linearised model at an operating point",
         description="Frequencies, growth rates, damping ratios and labels of every mode of the model "
                     "linearised (frozen time) at an operating point.")
-    cmd.add_argument("--speed", type=float, default=3000.0, help="shaft speed n [r/min] (3000)")
-    cmd.add_argument("--load", type=float, default=20.0, help="load amplitude F_a [N] (20)")
-    cmd.add_argument("--gravity", type=float, default=1.0, help="gravity [multiples of g0] (1)")
+    # text, parsed by the field (Field.parse) as `bearstudy simulate` does: float() would take 3_000
+    cmd.add_argument("--speed", default="3000", help="shaft speed n [r/min] (3000)")
+    cmd.add_argument("--load", default="20", help="load amplitude F_a [N] (20)")
+    cmd.add_argument("--gravity", default="1", help="gravity [multiples of g0] (1)")
     cmd.add_argument("--variant", choices=tuple(VARIANTS), default="consistent",
                      help="model variant (consistent)")
     cmd.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
@@ -524,8 +511,9 @@ def add_cli(subparsers: Any) -> argparse.ArgumentParser:
 def run_cli(args: argparse.Namespace) -> int:
     """Print the mode table of ``bearstudy modes``; write --csv.  Bad input raises
     ParameterError (the caller prints it in one line and exits 2)."""
-    values = {"speed": args.speed, "load": args.load, "gravity": args.gravity, "variant": args.variant,
-              **_parse_set(args.set)}
+    values = {name: FIELDS[name].parse(name, str(getattr(args, name)))
+              for name in ("speed", "load", "gravity")}
+    values.update(variant=args.variant, **_parse_set(args.set))
     params = Params.from_dict(values)
     t = load_peak_time(params) if args.peak else args.time
     table = modes(params, t=t)
