@@ -479,3 +479,14 @@ def test_verdict_names_the_case_nearest_to_convergence_with_its_spread():
     assert v["reproduced"] == [] and "no converged reproduction" in v["verdict"]
     # only_slip agrees better but does not hold the band, and its onsets differ: not named
     assert "Nearest to one: `only_beta`" in v["verdict"] and "within 23 %" in v["verdict"]
+
+
+def test_plan_under_does_not_depend_on_the_order_of_the_config_keys():
+    cfg = full_config()
+    ab = A.plan_ablation(cfg)
+    levels = {n: [0.3] * 3 for n in ab.cases} | {"only_beta": [0.3, 80.0, 90.0]}
+    abl = _with_readings(synthetic_ablation(levels), {n: ab.cases[n].coords["readings"] for n in ab.cases})
+    first = A.plan_under(cfg, abl)
+    cfg["ablation"]["under"]["grids"] = dict(reversed(list(cfg["ablation"]["under"]["grids"].items())))
+    again = A.plan_under(cfg, abl)
+    assert [c.to_spec() for c in first.cases.values()] == [c.to_spec() for c in again.cases.values()]

@@ -612,8 +612,8 @@ def plan_under(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
         return study
     base_case, why = select_for_studies(abl)
     case = ab.cases[base_case]
-    for key, values in grids.items():
-        for v in values:
+    for key in (k for k in UNDER_FIELDS if k in grids):  # a fixed order: a config's key order
+        for v in grids[key]:                               # must not change the plan (or rerun)
             name = f"{key}{point_label(key, v)}"
             coords = {"case": name, "field": key, "value": float(v), "base_case": base_case, "why": why}
             study.cases[name] = Case(UNDER, name, coords, {**case.params, key: v}, case.solver, True,

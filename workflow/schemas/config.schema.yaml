@@ -103,6 +103,7 @@ properties:
           grids:
             type: object
             additionalProperties: false
+            description: "the values of each grid, each point one run (m_out, m_in, gravity; any of them)"
             properties:
               m_out: {type: array, items: {type: number}, minItems: 1, description: "Table 2's masses [kg]"}
               m_in: {type: array, items: {type: number}, minItems: 1, description: "Table 3's masses [kg]"}
