@@ -144,3 +144,49 @@ def test_every_output_exists_with_the_arrays_of_a_local_run(slurm_run, tiny_run)
     for name in names:
         ours, local = (open_result(run / "results" / name) for run in (work, tiny_run))
         assert_same_arrays(ours, local, name)
+
+
+#: the test's failure: the case script in the test's copy raises for the case named in FAIL_CASE
+INJECT = ('import os\n'
+          'fail = open("FAIL_CASE").read().strip() if os.path.exists("FAIL_CASE") else None\n'
+          'if fail and snakemake.output[0].endswith(fail):\n'
+          '    raise RuntimeError("injected failure (tests/test_slurm.py)")\n')
+
+
+def test_a_failed_case_names_its_slurm_log_and_a_rerun_redoes_only_the_missing(slurm_run, tiny_run,
+                                                                              tmp_path):
+    """One case fails on its node: Snakemake names the SLURM log (the real file is one folder up
+    from the path the plugin 2.8 prints for an array task, README) and stops; the same command
+    again redoes the missing cases only, with the arrays of a local run.  The test edits the case
+    script of its copy, so Snakemake's code trigger is left out (it would redo every case)."""
+    done, _ = slurm_run
+    work = copy_workflow(tmp_path / "w")
+    shutil.copytree(done / "results", work / "results")
+    shutil.copytree(done / ".snakemake", work / ".snakemake",
+                    ignore=shutil.ignore_patterns("locks", "log", "incomplete", "slurm_logs"))
+    script = work / "workflow" / "scripts" / "simulate_case.py"
+    script.write_text(INJECT + script.read_text())
+    runs = work / "results" / "runs" / "gravity"
+    fail, other = "consistent_gravity5.zarr", "paper_gravity1.zarr"
+    for name in (fail, other):
+        shutil.rmtree(runs / name)
+    shutil.rmtree(work / "results" / "gravity.zarr")  # else Snakemake takes it as up to date
+    (work / "FAIL_CASE").write_text(fail)
+    kept = {p.name: p.stat().st_mtime_ns for p in runs.iterdir() if p.name not in (fail, other)}
+    args = ("results/gravity.zarr", "--profile", str(PROFILE), *FAST, "--latency-wait", "3",
+            "--rerun-triggers", "mtime", "params", "input")
+    proc = snakemake(work, *args, check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "Error in rule simulate_case" in out, out[-3000:]
+    logs = [p for p in (work / ".snakemake" / "slurm_logs" / "rule_simulate_case").glob("*.log")
+            if "injected failure" in p.read_text(errors="replace")]
+    assert len(logs) == 1, out[-3000:]
+    named = re.findall(r"\S*slurm_logs/rule_simulate_case/\S+\.log", out)
+    assert any(Path(n).name == logs[0].name for n in named), named  # the file the message names
+    assert not (runs / fail).exists()
+    (work / "FAIL_CASE").unlink()
+    snakemake(work, *args)
+    assert {p.name: p.stat().st_mtime_ns for p in runs.iterdir() if p.name in kept} == kept
+    for name in (fail, other):
+        local = tiny_run / "results" / "runs" / "gravity" / name
+        assert_same_arrays(open_result(runs / name), open_result(local), name)
