@@ -569,7 +569,7 @@ def _under_config(config: Mapping[str, Any], base: Mapping[str, Any]) -> dict[st
     for key in grids:
         if key not in UNDER_FIELDS:
             raise ConfigError(f"ablation.under.grids.{key} is invalid: allowed are {', '.join(UNDER_FIELDS)}")
-    grids = {k: _check_grid("ablation.under.grids", {k: v}, (k,))[k] for k, v in grids.items()}
+    grids = _check_grid("ablation.under.grids", grids, tuple(grids))
     for key, values in grids.items():
         for v in values:
             _check_params(f"ablation.under.grids.{key}", {**base, key: v, "variant": "consistent"})
@@ -619,16 +619,6 @@ def plan_under(config: Mapping[str, Any], abl: xr.Dataset) -> Study:
             study.cases[name] = Case(UNDER, name, coords, {**case.params, key: v}, case.solver, True,
                                      f"{case.description}; {key} = {v:g}")
     return study
-
-
-def level_from_onset(ptp: xr.DataArray, metric: xr.DataArray, reference: xr.DataArray) -> dict[str, float]:
-    """One run's onset (``onset`` against the consistent model's windowed PTP ``reference``) and
-    the median and largest of ``metric`` (dims signal, window) over the windows from the onset to
-    the end (every window when there is none: a run that stays calm)."""
-    t = float(onset(ptp, reference))
-    start = t if math.isfinite(t) else float(ptp.window.values[0])
-    sel = metric.where(metric.window >= start - 1e-12)
-    return {"onset": t, "median": sel.median("window", skipna=True), "max": sel.max("window", skipna=True)}
 
 
 # ------------------------------------------------------------------ running one case

@@ -506,15 +506,16 @@ def under_table(abl: xr.Dataset, und: xr.Dataset) -> pd.DataFrame:
         run = und.sel(case=case)
         field, value = str(run.field.values), float(run.value)
         table, signal, values = UNDER_PAPER.get(field, ("Sect 4.1", "ax_o", {}))
-        lv = A.level_from_onset(run.ptp.sel(signal=list(A.SIGNALS)), run.ptp, ref)
-        lr = A.level_from_onset(run.ptp.sel(signal=list(A.SIGNALS)), run.rms, ref)
-        ptp, rms = float(lv["median"].sel(signal=signal)), float(lr["median"].sel(signal=signal))
+        t_on = float(A.onset(run.ptp.sel(signal=list(A.SIGNALS)), ref))
+        start = t_on if math.isfinite(t_on) else float(run.window.values[0])  # calm: every window
+        level = A.level_after(run[["ptp", "rms"]], start, math.inf)
+        ptp, rms = float(level.ptp.sel(signal=signal)), float(level.rms.sel(signal=signal))
+        peak = float(run.ptp.sel(signal=signal).where(run.window >= start - 1e-12).max())
         paper_ptp, paper_rms = values.get(value, (math.nan, math.nan))
         mass = value if field in UNDER_PAPER else math.nan
         rows.append({"field": field, "value": value, "compared with": table, "signal": signal,
-                     "onset [s]": lv["onset"], "PTP median": ptp,
-                     "PTP max": float(lv["max"].sel(signal=signal)),
-                     "RMS median": rms, "PTP y median": float(lv["median"].sel(signal="ay_o")),
+                     "onset [s]": t_on, "PTP median": ptp, "PTP max": peak,
+                     "RMS median": rms, "PTP y median": float(level.ptp.sel(signal="ay_o")),
                      "PTP x mass [N]": ptp * mass, "paper PTP": paper_ptp, "paper RMS": paper_rms,
                      "paper PTP x mass [N]": paper_ptp * mass,
                      "diverged at [s]": float(run.failure_time) if int(run.diverged) else math.nan})

@@ -476,14 +476,6 @@ def campbell(speeds: Sequence[float], *, at: str = "peak", progress: bool = Fals
 
 
 # ------------------------------------------------------------------ CLI: bearstudy modes
-def _parse_set(items: Sequence[str]) -> dict[str, Any]:
-    """``--set NAME=VALUE`` as ``bearstudy simulate`` reads it (``Field.parse``: decimal literals,
-    named values, the field's range)."""
-    from .cli import _parse_set as parse
-
-    return parse(items)
-
-
 def add_cli(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``bearstudy modes`` to an argparse subparsers object; run it with ``run_cli``."""
     cmd = subparsers.add_parser(
@@ -513,6 +505,8 @@ def run_cli(args: argparse.Namespace) -> int:
     ParameterError (the caller prints it in one line and exits 2)."""
     values = {name: FIELDS[name].parse(name, str(getattr(args, name)))
               for name in ("speed", "load", "gravity")}
+    from .cli import _parse_set  # --set as `bearstudy simulate` reads it (Field.parse)
+
     values.update(variant=args.variant, **_parse_set(args.set))
     params = Params.from_dict(values)
     t = load_peak_time(params) if args.peak else args.time

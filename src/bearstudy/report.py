@@ -355,13 +355,12 @@ def describe_case(abl: xr.Dataset, case: str) -> str:
 
 
 def _paper_mass_spread(field: str) -> float:
-    table = paper.TABLE2 if field == "m_out" else paper.TABLE3
-    pm = [m * v[0] for m, v in table.items()]
+    pm = [m * v[0] for m, v in C.UNDER_PAPER[field][2].items()]
     return max(pm) / min(pm)
 
 
 def _paper_decrease(field: str) -> float:
-    return (paper.TABLE2_DECREASE if field == "m_out" else paper.TABLE3_DECREASE)["ptp"]
+    return {"m_out": paper.TABLE2_DECREASE, "m_in": paper.TABLE3_DECREASE}[field]["ptp"]
 
 
 def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, float] | None = None) -> str:

@@ -38,7 +38,7 @@ if ABLATION is not None:
         output:
             directory(f"{RESULTS}/runs/{ba.RESOLUTION}/{{case}}.zarr"),
         params:
-            spec=resolution_spec,
+            spec=followup_spec(ba.RESOLUTION),
         conda:
             "../envs/bearstudy.yaml"
         log:
@@ -58,7 +58,7 @@ if ABLATION is not None:
         output:
             directory(f"{RESULTS}/runs/{ba.UNDER}/{{case}}.zarr"),
         params:
-            spec=under_spec,
+            spec=followup_spec(ba.UNDER),
         conda:
             "../envs/bearstudy.yaml"
         log:
@@ -92,12 +92,12 @@ if ABLATION is not None:
     rule aggregate_resolution:
         """The resolution runs' windowed metrics (dims case, signal, window)."""
         input:
-            resolution_stores,
+            followup_stores(ba.RESOLUTION),
         output:
             directory(f"{RESULTS}/{ba.RESOLUTION}.zarr"),
         params:
             name=ba.RESOLUTION,
-            specs=resolution_specs,
+            specs=followup_specs(ba.RESOLUTION),
             window=ba.window_length(config["ablation"]),
         conda:
             "../envs/bearstudy.yaml"
@@ -111,12 +111,12 @@ if ABLATION is not None:
     rule aggregate_under:
         """The windowed metrics of the studies under the selected reading (dims case, signal, window)."""
         input:
-            under_stores,
+            followup_stores(ba.UNDER),
         output:
             directory(f"{RESULTS}/{ba.UNDER}.zarr"),
         params:
             name=ba.UNDER,
-            specs=under_specs,
+            specs=followup_specs(ba.UNDER),
             window=ba.window_length(config["ablation"]),
         conda:
             "../envs/bearstudy.yaml"

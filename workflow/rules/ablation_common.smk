@@ -1,5 +1,5 @@
-# The ablation's plan and the resolution check's, which depends on the ablation's results
-# (a checkpoint): the functions of workflow/rules/ablation.smk.
+# The ablation's plan, and those of its follow-ups (the resolution check, the studies under the
+# selected reading), which depend on its results (a checkpoint): the functions of ablation.smk.
 import bearstudy.ablation as ba
 
 ABLATION = ba.plan_ablation(config)
@@ -9,41 +9,27 @@ ABLATION_STUDIES = [] if ABLATION is None else [ba.ABLATION, ba.RESOLUTION] + ([
 ABLATION_OUTPUTS = [] if ABLATION is None else [f"{RESULTS}/figures/ablation_ptp.png"]
 
 
-def resolution_plan():
+#: the follow-ups of the ablation: their plans depend on its results (the checkpoint's store)
+PLANNERS = {ba.RESOLUTION: ba.plan_resolution, ba.UNDER: ba.plan_under}
+
+
+def followup_plan(name):
     from bearstudy.io import open_result
 
     store = checkpoints.aggregate_ablation.get().output[0]
-    return ba.plan_resolution(config, open_result(store))
+    return PLANNERS[name](config, open_result(store))
 
 
-def resolution_spec(wildcards):
-    return resolution_plan().cases[wildcards.case].to_spec()
+def followup_spec(name):
+    """The spec of one case of a follow-up (a rule's params)."""
+    return lambda wildcards: followup_plan(name).cases[wildcards.case].to_spec()
 
 
-def resolution_stores(wildcards):
-    return [case_store(ba.RESOLUTION, name) for name in resolution_plan().cases]
+def followup_stores(name):
+    """The case stores of a follow-up (its aggregate's input)."""
+    return lambda wildcards: [case_store(name, case) for case in followup_plan(name).cases]
 
 
-def resolution_specs(wildcards):
-    return [case.to_spec() for case in resolution_plan().cases.values()]
-
-
-
-
-def under_plan():
-    from bearstudy.io import open_result
-
-    store = checkpoints.aggregate_ablation.get().output[0]
-    return ba.plan_under(config, open_result(store))
-
-
-def under_spec(wildcards):
-    return under_plan().cases[wildcards.case].to_spec()
-
-
-def under_stores(wildcards):
-    return [case_store(ba.UNDER, name) for name in under_plan().cases]
-
-
-def under_specs(wildcards):
-    return [case.to_spec() for case in under_plan().cases.values()]
+def followup_specs(name):
+    """The specs of every case of a follow-up (its aggregate's params)."""
+    return lambda wildcards: [case.to_spec() for case in followup_plan(name).cases.values()]
