@@ -230,21 +230,35 @@ ablation:
   under:
     grids: {m_out: [5, 10, 15], m_in: [5, 10, 15], gravity: [0.2, 0.6, 1, 3, 5]}
 
-# Issue 23: ensembles, N runs of each case in one process (bearstudy.ensemble): start states that
-# differ by a relative perturbation of the roller revolution speeds (member 0 unperturbed), one
-# store per case with a member dimension, and results/ensemble.zarr with each 0.1 s window's PTP
-# and RMS, their median and 10-90 % band over members.  Off (null) here: issue 20 sets it, e.g.
-#   ensemble:
-#     members: 8
-#     perturb: 1.0e-6
-#     seed: 0
-#     base: {speed: 3000, load: 20, gravity: 1}
-#     solver: {duration: 2.5, settle: 0.0, sample_rate: 20000, max_steps: 40000000}
-#     settings:
-#       rk4: {method: rk4, h: 8.0e-8}
-#       dop853: {method: dop853, rtol: 1.0e-7, max_step: 1.25e-6}
-#     cases:
-#       - {name: only_beta, ablation: only_beta}
-#       - {name: pair_beta_inertia, ablation: pair_beta_inertia}
-#       - {name: pair_beta_outer, ablation: pair_beta_outer}
-ensemble: null
+# Issues 23 and 20: ensembles, N runs of each case in one process (bearstudy.ensemble): start
+# states that differ by a relative perturbation of the roller revolution speeds (member 0
+# unperturbed), one store per case with a member dimension, and results/ensemble.zarr with each
+# 0.1 s window's PTP and RMS, their median and 10-90 % band over members.  Issue 20 (docs/
+# reproduction.md, "Issue 20: the level as an ensemble, and the reading chosen by fit"): the three
+# holding cases of the ablation (Eq 5 as printed, alone or with Eq 1's or Eq 24's printed reading)
+# over the whole 2.5 s at two settings that both resolve the 37.2 kHz pocket mode and the
+# 124.6 kHz collective mode (numerical rate error <= 0.02 s-1); the levels, the resolution
+# verdict and the reading chosen by fit over `claim`; Tables 2-3 and the gravity grid under every
+# case (`under`), 4 members each at the dop853 setting.  Cost (measured per member on 20 ms runs,
+# scaled, docs/reproduction.md): about 2 CPU h for the 48 main members and 1.5 CPU h for the 132
+# members under, on this machine's current RHS.
+ensemble:
+  description: issue 20, the level of the Eq 5 regime as an ensemble, and the reading chosen by fit
+  members: 8
+  perturb: 1.0e-6
+  seed: 0
+  base: {speed: 3000, load: 20, gravity: 1}
+  solver: {duration: 2.5, settle: 0.0, sample_rate: 20000, max_steps: 40000000}
+  window: 0.1
+  claim: [1.2, 2.5]
+  settings:
+    rk4: {method: rk4, h: 8.0e-8}
+    dop853: {method: dop853, rtol: 1.0e-7, max_step: 1.25e-6}
+  cases:
+    - {name: only_beta, ablation: only_beta}
+    - {name: pair_beta_inertia, ablation: pair_beta_inertia}
+    - {name: pair_beta_outer, ablation: pair_beta_outer}
+  under:
+    members: 4
+    setting: dop853
+    grids: {m_out: [5, 10, 15], m_in: [5, 10, 15], gravity: [0.2, 0.6, 1, 3, 5]}

@@ -76,8 +76,13 @@ ensemble:
   perturb: 1.0e-6
   seed: 1
   base: {speed: 3000, load: 20, gravity: 1}
-  solver: {duration: 0.03, settle: 0.0}
+  solver: {duration: 0.03, settle: 0.0, max_steps: 1000000}
   window: 0.01
   cases:
     - {name: consistent}
     - {name: only_beta, ablation: only_beta}
+  settings: null  # config.yaml's two settings would be merged in: one, the block's solver
+  # issue 20: the levels over the whole 30 ms; Table 2's lightest point under one case (the
+  # grids config.yaml has and this one does not run are null: --configfile merges the two)
+  claim: [0.0, 0.03]
+  under: {members: 2, setting: null, cases: [only_beta], grids: {m_out: [5], m_in: null, gravity: null}}

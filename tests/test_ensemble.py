@@ -22,6 +22,7 @@ from bearstudy.ensemble import (
     member_factors,
     perturb_limit,
     plan_ensemble,
+    plan_ensemble_under,
 )
 from bearstudy.plans import ConfigError
 from bearstudy.settings import SolverSettings
@@ -266,3 +267,44 @@ def test_the_solver_releases_the_gil_and_still_caches():
         assert f.targetoptions.get("nogil") is True, f
         assert not isinstance(f._cache, NullCache), f  # cache=True: the on-disk cache still serves it
         assert f.signatures  # compiled from its explicit signature, as before
+
+
+def test_plan_under_runs_the_mass_and_gravity_grids_under_every_case():
+    cfg = base_config(settings={"rk4": {"method": "rk4", "h": 2e-7}, "dop853": {"max_step": 1.25e-6}},
+                      cases=[{"name": n, "ablation": n} for n in ("only_beta", "pair_beta_inertia")],
+                      under={"members": 3, "setting": "dop853", "grids": {"m_in": [5, 15], "m_out": [10]}})
+    plan = plan_ensemble_under(cfg)
+    # a fixed order (m_out, m_in, gravity) whatever the config's key order; every case
+    assert list(plan.cases) == [f"{c}__{p}" for c in ("only_beta", "pair_beta_inertia")
+                                for p in ("m_out10", "m_in5", "m_in15")]
+    case = plan.cases["pair_beta_inertia__m_in15"]
+    assert case.params["m_in"] == 15 and case.params["beta"] == case.params["roller_inertia"] == "paper"
+    assert case.solver["max_step"] == 1.25e-6 and "h" not in case.solver
+    assert case.coords == {"case": "pair_beta_inertia__m_in15", "base": "pair_beta_inertia",
+                           "readings": "beta+roller_inertia", "setting_name": "dop853", "field": "m_in",
+                           "value": 15.0}
+    assert plan.spec("only_beta__m_out10")["members"] == 3
+    only = plan_ensemble_under({**cfg, "ensemble": {**cfg["ensemble"], "under": {
+        "grids": {"gravity": [1]}, "cases": ["only_beta"]}}})
+    assert list(only.cases) == ["only_beta__gravity1"] and only.members == 4  # the default
+    assert plan_ensemble_under(base_config(under=None)) is None
+
+
+@pytest.mark.parametrize("under, match", [
+    ({"grids": {"m_out": [5]}, "members": 0}, r"ensemble\.under\.members = 0 is invalid"),
+    ({"grids": {"speed": [5]}}, r"ensemble\.under\.grids\.speed is invalid"),
+    ({"grids": {}}, r"ensemble\.under\.grids is missing"),
+    ({"grids": {"m_out": [5]}, "setting": "rk5"}, r"ensemble\.under\.setting = 'rk5' is invalid"),
+    ({"grids": {"m_out": [5]}, "cases": ["nope"]}, r"ensemble\.under\.cases = \['nope'\] is invalid"),
+    ({"grids": {"m_out": [-5]}}, r"m_out = -5 is invalid"),
+    ({"grids": {"m_out": [5]}, "extra": 1}, r"ensemble\.under\.extra is unknown"),
+])
+def test_plan_under_refuses_bad_values_with_their_key(under, match):
+    with pytest.raises(ConfigError, match=match):
+        plan_ensemble_under(base_config(under=under))
+
+
+@pytest.mark.parametrize("claim", [[1.0], [2.0, 1.0], ["a", 1], 5])
+def test_plan_refuses_a_bad_claim_span(claim):
+    with pytest.raises(ConfigError, match=r"ensemble\.claim = .* is invalid"):
+        plan_ensemble(base_config(claim=claim))

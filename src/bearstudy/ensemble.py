@@ -379,7 +379,11 @@ def cli_options(args: Any) -> dict[str, Any] | None:
 
 
 # ------------------------------------------------------------------ the workflow's ensembles
-_KEYS = ("description", "members", "perturb", "seed", "base", "solver", "window", "settings", "cases")
+_KEYS = ("description", "members", "perturb", "seed", "base", "solver", "window", "settings", "cases",
+         "claim", "under")
+_UNDER_KEYS = ("members", "setting", "grids", "cases")
+#: the store of the ensembles of Tables 2-3 and the gravity grid under every case (issue 20)
+ENSEMBLE_UNDER = "ensemble_under"
 _CASE_KEYS = ("name", "ablation", "set", "solver", "description")
 
 
@@ -388,9 +392,11 @@ class _EnsembleBlock:
     solver every case starts from, the named solver settings and the (unchecked) cases."""
 
     def __init__(self, members: int, perturb: float, seed: int, window: Any, common: dict[str, Any],
-                 solver: dict[str, Any], named: dict[str, Any], cases: list[Any]):
+                 solver: dict[str, Any], named: dict[str, Any], cases: list[Any],
+                 claim: tuple[float, float] = (1.2, 2.5), under: Any = None):
         self.members, self.perturb, self.seed, self.window = members, perturb, seed, window
         self.common, self.solver, self.named, self.cases = common, solver, named, cases
+        self.claim, self.under = claim, under
 
 
 def _ensemble_block(config: Mapping[str, Any]) -> _EnsembleBlock | None:
@@ -426,7 +432,14 @@ def _ensemble_block(config: Mapping[str, Any]) -> _EnsembleBlock | None:
     if not isinstance(cases, list) or not cases:
         raise ConfigError(f"ensemble.cases = {cases!r} is invalid: allowed is a non-empty list of "
                           "{name, ablation, set, solver, description}")
-    return _EnsembleBlock(members, perturb, seed, window, common, solver, named, cases)
+    claim = cfg.get("claim", [1.2, 2.5])
+    if (not isinstance(claim, (list, tuple)) or len(claim) != 2
+            or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in claim)
+            or not 0 <= claim[0] < claim[1] < 1e4):
+        raise ConfigError(f"ensemble.claim = {claim!r} is invalid: allowed is [start, end] in seconds, "
+                          "0 <= start < end (the span the levels are taken over, bearstudy.fit)")
+    return _EnsembleBlock(members, perturb, seed, window, common, solver, named, cases,
+                          (float(claim[0]), float(claim[1])), cfg.get("under"))
 
 
 def _case_model(path: str, item: Any, common: Mapping[str, Any],
@@ -487,7 +500,7 @@ def _cross_settings(study: Any, block: _EnsembleBlock, path: str, item: Mapping[
             raise ConfigError(f"ensemble.window = {window:g} s is invalid for {label}: allowed is a "
                               f"whole number (>= 4) of samples at {settings.sample_rate:g} Hz within "
                               f"the sampled time {settings.duration - settings.settle:g} s")
-        coords = {"case": label, "readings": printed_readings(params),
+        coords = {"case": label, "base": name, "readings": printed_readings(params),
                   "setting_name": setting or "default"}
         description = str(item.get("description", "")) or (
             f"ablation case {reading}" if reading else "the configured model")
@@ -517,7 +530,74 @@ def plan_ensemble(config: Mapping[str, Any]) -> Any:
         path = f"ensemble.cases[{i}]"
         item, name, reading, values, params = _case_model(path, item, block.common, known)
         _cross_settings(study, block, path, item, name, reading, values, params)
-    return EnsemblePlan(study, block.members, block.perturb, block.seed, float(block.window))
+    return EnsemblePlan(study, block.members, block.perturb, block.seed, float(block.window), block.claim)
+
+
+def plan_ensemble_under(config: Mapping[str, Any]) -> Any:
+    """Issue 20: Tables 2-3 (m_out, m_in) and Sect 4.1 (gravity) under EVERY case of the
+    ``ensemble`` block, as ensembles (``ensemble.under``: ``members``, default 4; ``setting``, one
+    name of ``settings``, default the first; ``grids``, any of m_out, m_in, gravity; ``cases``,
+    the names of the cases to run under, default every one).  One case
+    per (ensemble case, grid point), named CASE__POINT (e.g. only_beta__m_out5): the case's
+    model with that one value changed, at that setting.  None without the sub-block."""
+    from .plans import ConfigError, Study, _check_grid, _check_mapping, _check_params, point_label
+    from .plans_ablation import UNDER_FIELDS, ablation_cases
+
+    block = _ensemble_block(config)
+    if block is None or block.under is None:
+        return None
+    cfg = _check_mapping("ensemble.under", block.under)
+    for key in cfg:
+        if key not in _UNDER_KEYS:
+            raise ConfigError(f"ensemble.under.{key} is unknown: allowed are {', '.join(_UNDER_KEYS)}")
+    try:
+        members = check_value("members", cfg.get("members", 4))
+    except ParameterError as err:
+        raise ConfigError(f"ensemble.under.{err}") from None
+    setting = cfg.get("setting")
+    setting = next(iter(block.named)) if setting is None else setting
+    if setting not in block.named:
+        raise ConfigError(f"ensemble.under.setting = {setting!r} is invalid: allowed is a name of "
+                          f"ensemble.settings ({', '.join(map(str, block.named)) or 'none'})")
+    # a null grid is not run (a config that extends another, as .test/ does config.yaml, drops one so)
+    grids = {k: v for k, v in _check_mapping("ensemble.under.grids", cfg.get("grids")).items()
+             if v is not None}
+    if not grids:
+        raise ConfigError("ensemble.under.grids is missing: allowed are lists of " + ", ".join(UNDER_FIELDS))
+    for key in grids:
+        if key not in UNDER_FIELDS:
+            raise ConfigError(f"ensemble.under.grids.{key} is invalid: allowed are {', '.join(UNDER_FIELDS)}")
+    grids = _check_grid("ensemble.under.grids", grids, tuple(grids))
+    names = [c.get("name") if isinstance(c, Mapping) else None for c in block.cases]
+    only = cfg.get("cases", names)
+    if not isinstance(only, list) or not only or any(n not in names for n in only):
+        raise ConfigError(f"ensemble.under.cases = {only!r} is invalid: allowed is a non-empty list of "
+                          f"names of ensemble.cases ({', '.join(map(str, names))})")
+    one = _EnsembleBlock(members, block.perturb, block.seed, block.window, block.common, block.solver,
+                         {setting: block.named[setting]}, block.cases, block.claim)
+    known = ablation_cases()
+    study = Study(ENSEMBLE_UNDER, ("case",))
+    for i, item in enumerate(block.cases):
+        path = f"ensemble.cases[{i}]"
+        item, name, reading, values, _ = _case_model(path, item, block.common, known)
+        if name not in only:
+            continue
+        for key in (k for k in UNDER_FIELDS if k in grids):  # a fixed order (a config's key order
+            for v in grids[key]:                               # must not change the plan)
+                point = f"{key}{point_label(key, v)}"
+                changed = {**values, key: v}
+                one_case = Study(ENSEMBLE_UNDER, ("case",))
+                _cross_settings(one_case, one, path, item, point, reading, changed,
+                                _check_params(f"ensemble.under.grids.{key}", changed))
+                case = next(iter(one_case.cases.values()))
+                label = f"{name}__{point}"
+                if label in study.cases:
+                    raise ConfigError(f"{path}.name = {name!r} is invalid: the names must be unique")
+                coords = {**case.coords, "case": label, "base": name, "field": key, "value": float(v)}
+                study.cases[label] = type(case)(ENSEMBLE_UNDER, label, coords, case.params, case.solver,
+                                                case.tolerate_divergence,
+                                                f"{case.description}; {key} = {v:g}")
+    return EnsemblePlan(study, members, block.perturb, block.seed, float(block.window), block.claim)
 
 
 def printed_readings(params: Params) -> str:
@@ -530,9 +610,11 @@ def printed_readings(params: Params) -> str:
 class EnsemblePlan:
     """The workflow's ensembles: the cases, and the settings every one of them runs with."""
 
-    def __init__(self, study: Any, members: int, perturb: float, seed: int, window: float):
+    def __init__(self, study: Any, members: int, perturb: float, seed: int, window: float,
+                 claim: tuple[float, float] = (1.2, 2.5)):
         self.study, self.members, self.perturb, self.seed, self.window = (
             study, members, perturb, seed, window)
+        self.claim = claim
 
     @property
     def cases(self) -> dict[str, Any]:
@@ -559,10 +641,14 @@ def windowed_members(ds: xr.Dataset, window: float, signals: Sequence[str]) -> x
     return xr.concat(parts, dim="member").assign_coords(member=ds.member)
 
 
-def aggregate_ensembles(study: Any, paths: Mapping[str, str], window: float) -> xr.Dataset:
+def aggregate_ensembles(study: Any, paths: Mapping[str, str], window: float,
+                        signals: Sequence[str] | None = None,
+                        claim: Sequence[float] | None = None) -> xr.Dataset:
     """Every case's ensemble -> one Dataset: per window, the PTP and RMS of the pedestal signals
-    of each member (the ablation's windowed metrics) and their median and 10-90 % band over
-    members; dims (case, member, signal, window); cases of different lengths NaN-padded."""
+    (``signals``, default ablation.SIGNALS; the studies under a reading add the inner ring's) of
+    each member (the ablation's windowed metrics) and their median and 10-90 % band over
+    members; dims (case, member, signal, window); cases of different lengths NaN-padded.
+    ``claim``: the span the levels are taken over (bearstudy.fit), kept as attribute."""
     import warnings
 
     import xarray as xr
@@ -570,10 +656,12 @@ def aggregate_ensembles(study: Any, paths: Mapping[str, str], window: float) -> 
     from .ablation import SIGNALS
     from .io import open_result
 
+    signals = tuple(signals or SIGNALS)
+
     parts = []
     for name, case in study.cases.items():
         ds = open_result(paths[name], load=False)
-        w = windowed_members(ds, window, SIGNALS)
+        w = windowed_members(ds, window, signals)
         w["diverged"] = ds["diverged"].load()
         w["wall_time"] = xr.Variable((), float(ds.attrs.get("wall_time", np.nan)), {
             "units": "s", "long_name": "wall time of the ensemble (this machine)"})
@@ -596,9 +684,10 @@ def aggregate_ensembles(study: Any, paths: Mapping[str, str], window: float) -> 
     out["case"].attrs["long_name"] = "ensemble case"
     first = open_result(paths[next(iter(study.cases))], load=False).attrs
     out.attrs = {"title": "bearstudy ensembles: windowed PTP and RMS of the pedestal signals, median "
-                          "and 10-90 % band over members", "study": ENSEMBLE, "Conventions": "CF-1.10",
+                          "and 10-90 % band over members", "study": study.name, "Conventions": "CF-1.10",
                  "bearstudy_version": first.get("bearstudy_version", ""),
-                 "window_length": window, **{k: first[k] for k in first if k.startswith("ensemble_")
+                 "window_length": window, "claim_span": json.dumps(list(claim or (1.2, 2.5))),
+                 **{k: first[k] for k in first if k.startswith("ensemble_")
                                              and k != "ensemble_threads"},
                  "case_params": json.dumps({n: c.params for n, c in study.cases.items()}, default=str)}
     return out

@@ -230,13 +230,16 @@ def simulate_ensemble_case(spec: Mapping[str, Any], output: str, log_path: str |
 
 
 def aggregate_ensemble(specs: Sequence[Mapping[str, Any]], inputs: Sequence[str], output: str, window: float,
-                  log_path: str | None = None) -> None:
-    """The ensembles' stores -> results/ensemble.zarr (``aggregate_ensembles``)."""
+                       log_path: str | None = None, study_name: str | None = None,
+                       signals: Sequence[str] | None = None, claim: Sequence[float] | None = None) -> None:
+    """The ensembles' stores -> results/ensemble.zarr, or results/ensemble_under.zarr with
+    ``study_name`` 'ensemble_under' and the inner ring's signals (``aggregate_ensembles``)."""
     from .ensemble import ENSEMBLE, aggregate_ensembles
 
-    with logged(log_path, f"aggregate the ensembles: {len(specs)} cases, windows of {window:g} s"):
+    name = study_name or ENSEMBLE
+    with logged(log_path, f"aggregate the ensembles ({name}): {len(specs)} cases, windows of {window:g} s"):
         cases = [Case.from_spec(s["case"]) for s in specs]
-        study = Study(ENSEMBLE, ("case",), {c.name: c for c in cases})
-        ds = aggregate_ensembles(study, dict(zip(study.cases, inputs, strict=True)), window)
+        study = Study(name, ("case",), {c.name: c for c in cases})
+        ds = aggregate_ensembles(study, dict(zip(study.cases, inputs, strict=True)), window, signals, claim)
         log.info("dimensions %s", dict(ds.sizes))
         timed_write(ds, output)

@@ -1,4 +1,4 @@
-REPORT_STUDIES = list(PLAN) + ABLATION_STUDIES  # every study, the causes, then ablation.smk's
+REPORT_STUDIES = list(PLAN) + ABLATION_STUDIES + ENSEMBLE_STUDIES  # studies, causes, ablation.smk, ensemble.smk
 
 
 rule write_report:

@@ -128,9 +128,30 @@ properties:
       solver: {type: object, description: "solver settings of every case (bearstudy.SolverSettings), on top of solver"}
       window: {type: number, exclusiveMinimum: 0, description: "length of the metric windows [s] (default 0.1)"}
       settings:
-        type: object
-        description: "named solver settings (name -> changes); every case runs at each, named CASE__NAME"
+        type: [object, "null"]
+        description: "named solver settings (name -> changes); every case runs at each, named CASE__NAME (null: one, the block's solver)"
         additionalProperties: {type: object}
+      claim:
+        type: array
+        description: "[start, end] [s]: the span the levels, the resolution verdict and the fit use (bearstudy.fit; default [1.2, 2.5])"
+        items: {type: number, minimum: 0}
+        minItems: 2
+        maxItems: 2
+      under:
+        type: object
+        description: "issue 20: Tables 2-3 and the gravity grid under every case, as ensembles (one job per case x grid point)"
+        additionalProperties: false
+        properties:
+          members: {type: integer, minimum: 1, description: "members per grid point (default 4)"}
+          setting: {type: [string, "null"], description: "the name of one of settings (default, or null: the first)"}
+          cases: {type: array, items: {type: string}, minItems: 1, description: "names of cases to run under (default every case)"}
+          grids:
+            type: object
+            additionalProperties: false
+            properties:
+              m_out: {type: [array, "null"], items: {type: number}, minItems: 1, description: "Table 2's masses [kg] (null: not run)"}
+              m_in: {type: [array, "null"], items: {type: number}, minItems: 1, description: "Table 3's masses [kg] (null: not run)"}
+              gravity: {type: [array, "null"], items: {type: number}, minItems: 1, description: "Sect 4.1's gravities [g] (null: not run)"}
       cases:
         type: array
         description: "the cases, each an operating point of its own ensemble (one job, one store)"
