@@ -5,6 +5,7 @@ workflow's ensemble rule end to end on the tiny config."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -256,6 +257,18 @@ def test_workflow_ensembles_end_to_end(tiny_run):
                                                                               "ensemble.zarr")],
                           capture_output=True, text=True)
     assert show.returncode == 0 and all(name in show.stdout for name in names), show.stderr
+    # issue 20: Table 2's point under the one case of ensemble.under, with the inner ring's signals,
+    # and report section 6.0 from both stores, Fig 4 with the ensembles' bars
+    under = open_result(tiny_run / "results" / "ensemble_under.zarr")
+    assert list(under.case.values) == ["only_beta__m_out5"] and under.attrs["study"] == "ensemble_under"
+    assert list(under.signal.values) == ["ax_o", "ay_o", "ax_i", "ay_i"]
+    assert under.sizes["member"] == cfg["under"]["members"] and float(under.value) == 5.0
+    assert str(under.base.values[0]) == "only_beta" and str(under.field.values[0]) == "m_out"
+    assert json.loads(agg.attrs["claim_span"]) == cfg["claim"]
+    report = (tiny_run / "results" / "report.md").read_text()
+    section = report.split("### 6.0")[1].split("### 6.1")[0]
+    assert "The reading chosen by fit: `" in section and "| Table 2: PTP ax_o at m_out = 5 kg" in section
+    assert "Closing note" in section
 
 
 def test_the_solver_releases_the_gil_and_still_caches():

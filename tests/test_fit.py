@@ -144,3 +144,79 @@ def test_from_the_stores_the_resolution_and_the_fit():
                      "pair_beta_inertia__rk4": 90.0, "pair_beta_inertia__dop853": 95.0})
     chosen, why, _ = F.choose_by_fit(F.fit_inputs(ens))
     assert chosen == "pair_beta_inertia" and "lowest" in why  # resolved and closer: the fit wins
+
+
+def _under(factors: dict[str, float], members: int = 4) -> xr.Dataset:
+    """A results/ensemble_under.zarr-like store: per holding case the Tables' points at factor x
+    the paper's PTP and RMS, and gravity 1 and 5 at 100 and 300 m s-2, from 1.0 s."""
+    windows = np.round(np.arange(0.0, 2.5, 0.1), 10)
+    signals = ["ax_o", "ay_o", "ax_i", "ay_i"]
+    rng = np.random.default_rng(2)
+    labels, base, field, value, ptp, rms = [], [], [], [], [], []
+    for c, f in factors.items():
+        points = [("m_out", m, 0, v) for m, v in paper.TABLE2.items()]
+        points += [("m_in", m, 2, v) for m, v in paper.TABLE3.items()]
+        points += [("gravity", 1.0, 0, (100.0, 20.0)), ("gravity", 5.0, 0, (300.0, 60.0))]
+        for key, v, s, (p, r) in points:
+            labels.append(f"{c}__{key}{v:g}")
+            base.append(c)
+            field.append(key)
+            value.append(float(v))
+            noise = 1 + 0.01 * rng.standard_normal((members, len(signals), 1))
+            a = np.ones((members, len(signals), windows.size))
+            a[:, s] = np.where(windows >= 1.0, f * p, 0.3)
+            b = np.ones_like(a)
+            b[:, s] = np.where(windows >= 1.0, f * r, 0.1)
+            ptp.append(a * noise)
+            rms.append(b * noise)
+    return xr.Dataset({"ptp": (("case", "member", "signal", "window"), np.array(ptp)),
+                       "rms": (("case", "member", "signal", "window"), np.array(rms))},
+                      coords={"case": labels, "signal": signals, "window": windows, "base": ("case", base),
+                              "field": ("case", field), "value": ("case", value)})
+
+
+def test_the_report_section_shows_the_chosen_reading_and_what_it_reproduces():
+    from bearstudy import report_ensemble as R
+
+    sim = paper.VALIDATION_PTP["simulated"]
+    ens = _ensemble({"only_beta__rk4": 50.0, "only_beta__dop853": 51.0,
+                     "pair_beta_inertia__rk4": 0.5 * (sim["x"] + sim["y"]),
+                     "pair_beta_inertia__dop853": 0.5 * (sim["x"] + sim["y"])})
+    ens.attrs.update(window_length=0.1, claim_span="[1.2, 2.5]", ensemble_members=8)
+    ens = ens.assign_coords(setting=("case", ['{"method": "rk4", "h": 8e-08}', '{"method": "dop853", '
+                                              '"rtol": 1e-07, "max_step": 1.25e-06}'] * 2))
+    text = "\n".join(R.section({"ensemble": ens, "ensemble_under": _under({"only_beta": 0.5,
+                                                                           "pair_beta_inertia": 1.0})}))
+    assert "The reading chosen by fit: `pair_beta_inertia`" in text
+    assert "RK4 h = 0.08 us" in text and "dop853 rtol 1e-07, max_step 1.25 us" in text
+    reproduced, missed = (line for line in text.splitlines() if line.startswith(("Under `", "Not within")))
+    assert "Table 2 PTP ax_o at 5 kg" in reproduced and "Table 3's PTP decrease" in reproduced
+    ours = float(missed.split("Sect 4.1's largest PTP deterioration (24.1 %; ours ")[1].split()[0])
+    assert ours == pytest.approx(200.0, rel=0.1)  # 100 -> 300 m s-2 at 1 -> 5 g: +200 %
+    assert "| Sect 3 (simulated): PTP ax_o" in text and "scored on 14 numbers" in text
+    assert "**Resolution by bands**" in text and "resolved (13/13)" in text
+    assert R.section({}) [1].startswith("No ensembles were run")
+
+
+def test_gravity_deterioration_and_mass_decrease_bands():
+    from bearstudy import report_ensemble as R
+
+    g = R.gravity_deterioration({1.0: (10.0, 9.0, 11.0), 5.0: (12.0, 12.0, 12.0), 0.2: (10.5, 10.5, 10.5)})
+    assert g[0] == pytest.approx(20.0) and g[1] == pytest.approx(100 * (12 - 11) / 11)
+    assert g[2] == pytest.approx(100 * (12 - 9) / 9)
+    assert all(math.isnan(x) for x in R.gravity_deterioration({5.0: (1, 1, 1)}))
+    d = R.mass_decrease({"table2 ptp 5": (100.0, 100.0, 100.0), "table2 ptp 15": (40.0, 30.0, 50.0)}, "m_out")
+    assert d == pytest.approx((-60.0, -70.0, -50.0))
+
+
+def test_fig4s_ensemble_bars_put_the_chosen_reading_first_with_its_readings():
+    from bearstudy import plots
+
+    ens = _ensemble({"only_beta__rk4": 50.0, "only_beta__dop853": 51.0,
+                     "pair_beta_inertia__rk4": 90.0, "pair_beta_inertia__dop853": 95.0})
+    rows = plots.ensemble_ptp_rows(ens)
+    first, second = rows
+    assert first.startswith("ensemble pair_beta_inertia (beta+roller_inertia, chosen by fit), 1.2-2.5 s")
+    assert second.startswith("ensemble only_beta (beta)")
+    med, lo, hi = rows[first]
+    assert lo[0] < med[0] < hi[0] and 88 < med[0] < 97

@@ -221,6 +221,15 @@ def choose_by_fit(cases: Mapping[str, Mapping[str, Any]],
 
 
 # ------------------------------------------------------------------ from the ensemble stores
+def claim_span(ds: Any) -> tuple[float, float]:
+    """The span of a store's levels (its ``claim_span`` attribute, the config's
+    ``ensemble.claim``; else CLAIM_SPAN)."""
+    import json
+
+    raw = ds.attrs.get("claim_span")
+    return tuple(float(v) for v in json.loads(raw)) if raw else CLAIM_SPAN  # type: ignore[return-value]
+
+
 def _base_of(ds: Any) -> list[str]:
     """Each case's holding case (the ``base`` coordinate; else the name before '__')."""
     if "base" in ds.coords:

@@ -93,13 +93,15 @@ def aggregate_study(name: str, specs: Sequence[Mapping[str, Any]], inputs: Seque
 
 
 def plot_figure(name: str, inputs: Sequence[str], output: str, log_path: str | None = None,
-                **options: Any) -> None:
-    """A figure of ``registry.FIGURES`` -> PNG, from one store per study it names."""
+                stores: Mapping[str, str] | None = None, **options: Any) -> None:
+    """A figure of ``registry.FIGURES`` -> PNG, from one store per study it names (and the
+    optional stores of its ``extra``, keyword -> path, where the config plans them)."""
     from . import plots, registry  # matplotlib: imported only by the jobs that draw
 
     with logged(log_path, f"plot {name}"):
         datasets = [open_result(p) for p in inputs]
-        kwargs = {**registry.FIGURES[name].kwargs, **options}
+        kwargs = {**registry.FIGURES[name].kwargs, **options,
+                  **{k: open_result(p) for k, p in (stores or {}).items()}}
         if "measured" in kwargs:
             kwargs["measured"] = plots.read_measured(kwargs["measured"]) if kwargs["measured"] else None
         fig = registry.FIGURES[name].resolve()(*datasets, **kwargs)

@@ -116,9 +116,35 @@ def measured_ptp(measured: pd.DataFrame) -> tuple[float, float]:
     return float(M.ptp(measured.ax.values)), float(M.ptp(measured.ay.values))
 
 
-def fig4(ds: xr.Dataset, window: float = 0.1, measured: pd.DataFrame | None = None) -> plt.Figure:
+def ensemble_ptp_rows(ensemble: xr.Dataset, ensemble_under: xr.Dataset | None = None
+                      ) -> dict[str, tuple[list[float], list[float], list[float]]]:
+    """Fig 4's ensemble bars (issue 20): per holding case, label -> (medians, p10s, p90s) of the
+    PTP level of ax_o and ay_o over the claim span, both settings' members pooled (bearstudy.fit);
+    the reading chosen by fit first, marked, then the others; each labelled with its readings."""
+    from . import fit as F
+
+    span = F.claim_span(ensemble)
+    inputs = F.fit_inputs(ensemble, ensemble_under, span)
+    try:
+        chosen = F.choose_by_fit(inputs)[0]
+    except ValueError:
+        chosen = None
+    order = sorted(inputs, key=lambda c: c != chosen)
+    rows = {}
+    for c in order:
+        lv = [inputs[c]["levels"][k] for k in ("sect3 ptp x", "sect3 ptp y")]
+        tag = ", chosen by fit" if c == chosen else ""
+        name = f"ensemble {c} ({inputs[c]['readings']}{tag}), {span[0]:g}-{span[1]:g} s"
+        rows[name] = ([v[0] for v in lv], [v[1] for v in lv], [v[2] for v in lv])
+    return rows
+
+
+def fig4(ds: xr.Dataset, window: float = 0.1, measured: pd.DataFrame | None = None,
+         ensemble: xr.Dataset | None = None, ensemble_under: xr.Dataset | None = None) -> plt.Figure:
     """Sect 3, Figs 4-5: x and y acceleration of the pedestal at the validation point, their
-    spectra with the shaft, cage and roller-pass frequencies, and PTP against the paper's."""
+    spectra with the shaft, cage and roller-pass frequencies, and PTP against the paper's; with
+    ``ensemble`` (results/ensemble.zarr), each holding case's ensemble median and 10-90 % band
+    (``ensemble_ptp_rows``)."""
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), layout="constrained")
     main = "consistent" if "consistent" in variants_of(ds) else variants_of(ds)[0]
     run = ds.sel(variant=main)
@@ -161,16 +187,23 @@ def fig4(ds: xr.Dataset, window: float = 0.1, measured: pd.DataFrame | None = No
     rows["paper, measured"] = [paper.VALIDATION_PTP["measured"][a] for a in "xy"]
     if measured is not None:
         rows["measured (config)"] = measured_ptp(measured)
+    bands = ensemble_ptp_rows(ensemble, ensemble_under) if ensemble is not None else {}
     x = np.arange(2)
-    width = 0.8 / len(rows)
+    width = 0.8 / (len(rows) + len(bands))
     for k, (name, vals) in enumerate(rows.items()):
         bars = ax.bar(x + k * width, vals, width, label=name)
+        ax.bar_label(bars, fmt="%.3g", fontsize=6)
+    for k, (name, (med, lo, hi)) in enumerate(bands.items(), start=len(rows)):
+        med, lo, hi = (np.asarray(v, float) for v in (med, lo, hi))
+        bars = ax.bar(x + k * width, med, width, label=name, hatch="//" if k == len(rows) else None,
+                      yerr=np.vstack([med - lo, hi - med]), capsize=2, ecolor="0.2")
         ax.bar_label(bars, fmt="%.3g", fontsize=6)
     ax.set_yscale("log")
     ax.set_xticks(x + 0.4 - width / 2, ["x (ax_o)", "y (ay_o)"])
     ax.set_ylabel(label(ds.ptp))
-    ax.set_title("PTP: ours against the paper's Sect 3 values")
-    ax.legend(fontsize=7)
+    ax.set_title("PTP against the paper's Sect 3 (ensembles: median, 10-90 %)" if bands else
+                 "PTP: ours against the paper's Sect 3 values")
+    ax.legend(fontsize=6 if bands else 7)
     fig.suptitle("Fig 4: pedestal acceleration at 3000 r/min, 20 N, 1 g")
     return fig
 

@@ -42,6 +42,7 @@ class Product(NamedTuple):
     title: str  # "Fig 7: roller slip rate (Eq 30)"; a table's Markdown heading
     options: Mapping[str, str] = {}  # keyword -> config key (read from the workflow config)
     kwargs: Mapping[str, Any] = {}  # fixed keywords
+    extra: Mapping[str, str] = {}  # keyword -> a study store passed where the config plans it
 
     @property
     def name(self) -> str:  # "Fig 7"
@@ -57,6 +58,9 @@ class Product(NamedTuple):
         inputs: dict[str, Any] = {"data": [store(study) for study in self.studies]}
         if "measured" in self.options and config.get(self.options["measured"]):
             inputs["measured"] = config[self.options["measured"]]
+        for key, study in self.extra.items():
+            if planned(config, study):
+                inputs[key] = store(study)
         return inputs
 
     def config_options(self, config: Mapping[str, Any]) -> dict[str, Any]:
@@ -68,12 +72,20 @@ class Product(NamedTuple):
         return getattr(importlib.import_module(f"bearstudy.{module}"), attr)
 
 
+def planned(config: Mapping[str, Any], study: str) -> bool:
+    """Whether a workflow config plans an optional store a figure can take: the ensembles
+    (``ensemble:``) and the ensembles under every case (``ensemble.under``; issue 20)."""
+    block = config.get("ensemble") or {}
+    return bool(block) and (study == "ensemble" or (study == "ensemble_under" and bool(block.get("under"))))
+
+
 _WINDOW = {"window": "fig_window"}
 S3, S41, S42, S43, S_CLEARANCE, S_DEFECTS, S_CAGE, S_SKIDDING = SECTIONS
 
 FIGURES: dict[str, Product] = {
     "fig4": Product(("validation",), "plots:fig4", S3, "Fig 4: pedestal acceleration, spectrum and PTP",
-                    {**_WINDOW, "measured": "measured"}),
+                    {**_WINDOW, "measured": "measured"},
+                    extra={"ensemble": "ensemble", "ensemble_under": "ensemble_under"}),
     "fig6": Product(("gravity",), "plots:fig6", S41, "Fig 6: vibration acceleration against gravity"),
     "fig7": Product(("load_speed",), "plots:fig7", S42, "Fig 7: roller slip rate (Eq 30)"),
     "fig8": Product(("load_speed",), "plots:fig8", S42, "Fig 8: cage slip rate (Eq 32)"),

@@ -12,7 +12,7 @@ import pandas as pd
 import xarray as xr
 
 from . import comparisons as C
-from . import paper, report_ablation, report_engineering
+from . import paper, report_ablation, report_engineering, report_ensemble
 from .comparisons import fmt
 from .io import atomic_path
 from .studies import variants_of
@@ -207,7 +207,8 @@ def build_report(studies: Mapping[str, xr.Dataset], measured_ptp: tuple[float, f
     w(md_table(concl) + "\n")
 
     w("## 6. Magnitudes: which printed reading produces the paper's numbers\n")
-    out += report_ablation.readings(studies)  # section 6: the ablation's wing
+    out += report_ensemble.section(studies)  # 6.0: the ensembles and the reading chosen by fit
+    out += report_ablation.readings(studies)  # 6.1-6.4: the single-run ablation's wing
     w("### 6.5 The gap at the default settings, and single changes that might explain it\n")
     out += _magnitudes(val, studies.get("causes"))
 
