@@ -105,8 +105,8 @@ def section(studies: Mapping[str, xr.Dataset]) -> list[str]:
     length = float(ens.window.values[-1]) + float(a["window_length"])
     out.append(
         f"Each case as an ensemble of {a.get('ensemble_members', ens.sizes['member'])} members (member 0 "
-        f"unperturbed; the others with each roller's revolution speed x (1 + {a.get('ensemble_perturb')} "
-        f"xi), seed {a.get('ensemble_seed')}), {fmt(length, 3)} s "
+        f"unperturbed; the others with each roller's revolution speed x "
+        f"(1 + {a.get('ensemble_perturb', '?')} xi), seed {a.get('ensemble_seed', '?')}), {fmt(length, 3)} s "
         f"from the equilibrium start, at {' and '.join(settings[cases[0]])}; windowed PTP and RMS "
         f"({float(a['window_length']):g} s windows). A member's level: its median window over "
         f"{span[0]:g}-{span[1]:g} s; a case's: the median and 10-90 % band of its members' levels "
@@ -121,6 +121,9 @@ def section(studies: Mapping[str, xr.Dataset]) -> list[str]:
     out.append(f"**The reading chosen by fit: `{chosen}`** ({inputs[chosen]['readings']}): {why}.\n")
     out += _reproduced(inputs[chosen]["levels"], gravity_levels(under, chosen, span), chosen)
     out += _closing(ens, under, inputs, span)
+    out.append("6.1-6.4 below are round 2's single runs per setting (the ablation, its resolution check "
+               "and the studies under the case its count rule selects); where a level differs, the "
+               "ensembles above hold, and the reading chosen by fit replaces that selection.\n")
     return out
 
 
