@@ -262,7 +262,7 @@ def test_workflow_ensembles_end_to_end(tiny_run):
     under = open_result(tiny_run / "results" / "ensemble_under.zarr")
     assert list(under.case.values) == ["only_beta__m_out5"] and under.attrs["study"] == "ensemble_under"
     assert list(under.signal.values) == ["ax_o", "ay_o", "ax_i", "ay_i"]
-    assert under.sizes["member"] == cfg["under"]["members"] and float(under.value) == 5.0
+    assert under.sizes["member"] == cfg["under"]["members"] and under.value.values.tolist() == [5.0]
     assert str(under.base.values[0]) == "only_beta" and str(under.field.values[0]) == "m_out"
     assert json.loads(agg.attrs["claim_span"]) == cfg["claim"]
     report = (tiny_run / "results" / "report.md").read_text()
