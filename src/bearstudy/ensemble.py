@@ -682,6 +682,15 @@ def aggregate_ensembles(study: Any, paths: Mapping[str, str], window: float,
                 out[f"{m}_{suffix}"] = (("case", "signal", "window"), np.nanpercentile(da.values, q, axis=1),
                                         {"units": "m s-2", "long_name": f"{text} {da.attrs['long_name']}"})
     out["case"].attrs["long_name"] = "ensemble case"
+    names = {"base": "the case of the ensemble block (without its setting or grid point)",
+             "readings": "the paper's printed readings the case has on",
+             "setting_name": "the named solver setting", "description": "what the case is",
+             "setting": "the solver settings (JSON)",
+             "field": "the grid field changed at this point (m_out, m_in, gravity)",
+             "value": "the grid value (m_out, m_in: kg; gravity: g)"}
+    for name, text in names.items():
+        if name in out.coords:
+            out[name].attrs["long_name"] = text
     first = open_result(paths[next(iter(study.cases))], load=False).attrs
     out.attrs = {"title": "bearstudy ensembles: windowed PTP and RMS of the pedestal signals, median "
                           "and 10-90 % band over members", "study": study.name, "Conventions": "CF-1.10",
