@@ -5,6 +5,7 @@ workflow's ensemble rule end to end on the tiny config."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -22,6 +23,7 @@ from bearstudy.ensemble import (
     member_factors,
     perturb_limit,
     plan_ensemble,
+    plan_ensemble_under,
 )
 from bearstudy.plans import ConfigError
 from bearstudy.settings import SolverSettings
@@ -255,6 +257,18 @@ def test_workflow_ensembles_end_to_end(tiny_run):
                                                                               "ensemble.zarr")],
                           capture_output=True, text=True)
     assert show.returncode == 0 and all(name in show.stdout for name in names), show.stderr
+    # issue 20: Table 2's point under the one case of ensemble.under, with the inner ring's signals,
+    # and report section 6.0 from both stores, Fig 4 with the ensembles' bars
+    under = open_result(tiny_run / "results" / "ensemble_under.zarr")
+    assert list(under.case.values) == ["only_beta__m_out5"] and under.attrs["study"] == "ensemble_under"
+    assert list(under.signal.values) == ["ax_o", "ay_o", "ax_i", "ay_i"]
+    assert under.sizes["member"] == cfg["under"]["members"] and under.value.values.tolist() == [5.0]
+    assert str(under.base.values[0]) == "only_beta" and str(under.field.values[0]) == "m_out"
+    assert json.loads(agg.attrs["claim_span"]) == cfg["claim"]
+    report = (tiny_run / "results" / "report.md").read_text()
+    section = report.split("### 6.0")[1].split("### 6.1")[0]
+    assert "The reading chosen by fit: `" in section and "| Table 2: PTP ax_o at m_out = 5 kg" in section
+    assert "Closing note" in section
 
 
 def test_the_solver_releases_the_gil_and_still_caches():
@@ -266,3 +280,67 @@ def test_the_solver_releases_the_gil_and_still_caches():
         assert f.targetoptions.get("nogil") is True, f
         assert not isinstance(f._cache, NullCache), f  # cache=True: the on-disk cache still serves it
         assert f.signatures  # compiled from its explicit signature, as before
+
+
+def test_plan_under_runs_the_mass_and_gravity_grids_under_every_case():
+    cfg = base_config(settings={"rk4": {"method": "rk4", "h": 2e-7}, "dop853": {"max_step": 1.25e-6}},
+                      cases=[{"name": n, "ablation": n} for n in ("only_beta", "pair_beta_inertia")],
+                      under={"members": 3, "setting": "dop853", "grids": {"m_in": [5, 15], "m_out": [10]}})
+    plan = plan_ensemble_under(cfg)
+    # a fixed order (m_out, m_in, gravity) whatever the config's key order; every case
+    assert list(plan.cases) == [f"{c}__{p}" for c in ("only_beta", "pair_beta_inertia")
+                                for p in ("m_out10", "m_in5", "m_in15")]
+    case = plan.cases["pair_beta_inertia__m_in15"]
+    assert case.params["m_in"] == 15 and case.params["beta"] == case.params["roller_inertia"] == "paper"
+    assert case.solver["max_step"] == 1.25e-6 and "h" not in case.solver
+    assert case.coords == {"case": "pair_beta_inertia__m_in15", "base": "pair_beta_inertia",
+                           "readings": "beta+roller_inertia", "setting_name": "dop853", "field": "m_in",
+                           "value": 15.0}
+    assert plan.spec("only_beta__m_out10")["members"] == 3
+    only = plan_ensemble_under({**cfg, "ensemble": {**cfg["ensemble"], "under": {
+        "grids": {"gravity": [1]}, "cases": ["only_beta"]}}})
+    assert list(only.cases) == ["only_beta__gravity1"] and only.members == 4  # the default
+    assert plan_ensemble_under(base_config(under=None)) is None
+
+
+@pytest.mark.parametrize("under, match", [
+    ({"grids": {"m_out": [5]}, "members": 0}, r"ensemble\.under\.members = 0 is invalid"),
+    ({"grids": {"speed": [5]}}, r"ensemble\.under\.grids\.speed is invalid"),
+    ({"grids": {}}, r"ensemble\.under\.grids is missing"),
+    ({"grids": {"m_out": [5]}, "setting": "rk5"}, r"ensemble\.under\.setting = 'rk5' is invalid"),
+    ({"grids": {"m_out": [5]}, "cases": ["nope"]}, r"ensemble\.under\.cases = \['nope'\] is invalid"),
+    ({"grids": {"m_out": [-5]}}, r"m_out = -5 is invalid"),
+    ({"grids": {"m_out": [5]}, "extra": 1}, r"ensemble\.under\.extra is unknown"),
+])
+def test_plan_under_refuses_bad_values_with_their_key(under, match):
+    with pytest.raises(ConfigError, match=match):
+        plan_ensemble_under(base_config(under=under))
+
+
+@pytest.mark.parametrize("claim", [[1.0], [2.0, 1.0], ["a", 1], 5])
+def test_plan_refuses_a_bad_claim_span(claim):
+    with pytest.raises(ConfigError, match=r"ensemble\.claim = .* is invalid"):
+        plan_ensemble(base_config(claim=claim))
+
+
+def test_the_production_ensembles_run_at_two_settings_that_resolve_both_pocket_modes():
+    """config.yaml's ensemble settings pass docs/reproduction.md's test (numerical rate error at
+    most 0.02 s-1, 5 % of amplitude over 2.5 s) at the growing 37.2 kHz single-roller pocket mode
+    (frozen-time growth +67 to +491 s-1, docs/model.md (a)) and the 124.6 kHz collective mode (-3 s-1),
+    at the step each takes at most (RK4: h; DOP853: max_step), over the whole 2.5 s."""
+    from bearstudy.ablation import numerical_damping
+
+    cfg = yaml.safe_load((ROOT / "config.yaml").read_text())
+    plan = plan_ensemble(cfg)
+    under = plan_ensemble_under(cfg)
+    assert plan.members >= 8 and under.members >= 4 and plan.claim == (1.2, 2.5)
+    methods = set()
+    for case in [*plan.cases.values(), *under.cases.values()]:
+        s = SolverSettings(**case.solver)
+        assert s.duration == 2.5 and s.settle == 0.0
+        step = s.h if s.method == "rk4" else s.max_step
+        lam = np.array([491 + 2j * np.pi * 37.2e3, 67 + 2j * np.pi * 37.2e3, -3 + 2j * np.pi * 124.6e3])
+        assert np.all(np.abs(numerical_damping(s.method, step, lam)) <= 0.02), (case.name, s.method, step)
+        methods.add(s.method)
+    assert methods == {"rk4", "dop853"}
+    assert {c.coords["base"] for c in under.cases.values()} == {c.coords["base"] for c in plan.cases.values()}
