@@ -47,9 +47,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import carray, njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from . import laws as L
+from .elementary import sincos
 from .integrators import RHS_SIG
 
 # ---------------------------------------------------------------- parameter vector layout
@@ -328,18 +332,21 @@ def lubricated_drag(j, y, p, Z, nq, P_i, P_o):
 
 
 @njit(cache=True, inline="always")
-def _roller(j, t, y, p, Z, nq):
+def _roller(j, t, y, p, Z, nq, defect=True, extras=True):
     """Angle, its cosine and sine, and the forces on roller j (0-based), as a tuple in the order
-    of interface.ROLLER_FORCES."""
+    of interface.ROLLER_FORCES.
+
+    The two flags are constants of the caller (``_rhs``), so that code that ``p`` switches off
+    is not compiled into the roller loop and the loop has no branch (issue 23): ``defect`` (a
+    local defect), ``extras`` (the cage body, the pocket clearance and the lubricated contacts);
+    with True the values in ``p`` decide, as always.  sin and cos of Eq 5's angle by
+    ``elementary.sincos`` (no libm call, within 2 ulp)."""
     base = 2.0 * math.pi * j / Z
     w = y[Z + j]
     w_dot = y[nq + Z + j]
-    if p[P_BETA_PAPER] != 0.0:
-        beta = base + w_dot * t  # Eq 5 as printed: current speed times t
-    else:
-        beta = base + w  # Eq 5 with the integrated revolution angle
-    cb = math.cos(beta)
-    sb = math.sin(beta)
+    # Eq 5 as printed (current speed times t), or with the integrated revolution angle
+    beta = base + (w_dot * t if p[P_BETA_PAPER] != 0.0 else w)
+    sb, cb = sincos(beta)
     d = y[2 * Z + j]
     x_i = y[3 * Z]
     y_i = y[3 * Z + 1]
@@ -347,29 +354,30 @@ def _roller(j, t, y, p, Z, nq):
     x_o = y[3 * Z + 3]
     y_o = y[3 * Z + 4]
     outer_rel = p[P_OUTER_REL]
-    drop_i, drop_o = _defect_drops(j, t, beta, y, p, Z)
+    drop_i, drop_o = _defect_drops(j, t, beta, y, p, Z) if defect else (0.0, 0.0)
     # Eq 18 (inner) and Eq 24 (outer: as printed Gamma_o = d_j, or relative to the outer ring),
     # each less half the radial clearance P_d/2 (docs/model.md, clearance) and any defect
     gap_i = x_i * cb + y_i * sb - d - p[P_GAP] - drop_i
     gap_o = d - outer_rel * (x_o * cb + y_o * sb) - p[P_GAP] - drop_o
     zeta = p[P_ZETA]
-    rate_i = 0.0
-    rate_o = 0.0
-    if zeta != 0.0:  # compression rates d Gamma / dt, for the contact damping
-        v_d = y[nq + 2 * Z + j]
-        vx_i, vy_i = y[nq + 3 * Z], y[nq + 3 * Z + 1]
-        vx_o, vy_o = y[nq + 3 * Z + 3], y[nq + 3 * Z + 4]
-        rate_i = vx_i * cb + vy_i * sb + (y_i * cb - x_i * sb) * w_dot - v_d
-        rate_o = v_d - outer_rel * (vx_o * cb + vy_o * sb + (y_o * cb - x_o * sb) * w_dot)
+    # compression rates d Gamma / dt, for the contact damping (unused where zeta = 0: the law
+    # selects the elastic force; computed all the same, so that the loop has no branch)
+    v_d = y[nq + 2 * Z + j]
+    vx_i, vy_i = y[nq + 3 * Z], y[nq + 3 * Z + 1]
+    vx_o, vy_o = y[nq + 3 * Z + 3], y[nq + 3 * Z + 4]
+    rate_i = vx_i * cb + vy_i * sb + (y_i * cb - x_i * sb) * w_dot - v_d
+    rate_o = v_d - outer_rel * (vx_o * cb + vy_o * sb + (y_o * cb - x_o * sb) * w_dot)
     P_i = L.damped_hertz(p[P_KI], gap_i, rate_i, zeta, p[P_M])  # Eq 16, Eq 17
     P_o = L.damped_hertz(p[P_KO], gap_o, rate_o, zeta, p[P_M])  # Eq 22, Eq 23
     # Eq 8, Eq 9, Eq 11, Eq 12: the angle measured from the roller's own pocket (or, as printed, absolute)
     rel = w - phi_c + p[P_POCKET_ABS] * base
     rel_rate = w_dot - y[nq + 3 * Z + 2]
-    if p[P_CAGE_BODY] != 0.0 or p[P_POCKET_HALF] != 0.0:  # docs/model.md, cage body
+    if extras and (p[P_CAGE_BODY] != 0.0 or p[P_POCKET_HALF] != 0.0):  # docs/model.md, cage body
         rel, rel_rate = _cage_pocket(rel, rel_rate, cb, sb, w_dot, y, p, nq)
     P_fc, P_rc = L.pocket(p[P_KC], p[P_RM], rel, rel_rate, p[P_ZETA_POCKET], p[P_M_POCKET])
-    P_cr = _cage_radial(j, cb, sb, w_dot, y, p, Z, nq) if p[P_CAGE_BODY] != 0.0 else 0.0
+    P_cr = 0.0
+    if extras and p[P_CAGE_BODY] != 0.0:
+        P_cr = _cage_radial(j, cb, sb, w_dot, y, p, Z, nq)
     # Eq 14 and Eq 20, with the roller's own revolution speed or, as printed, the cage speed
     rev = w_dot if p[P_SLIP_ROLLER] != 0.0 else y[nq + 3 * Z + 2]
     eta_dot = y[nq + j]
@@ -377,7 +385,7 @@ def _roller(j, t, y, p, Z, nq):
     dv_o = rev * p[P_RO] - eta_dot * p[P_RR]  # Eq 20
     F_i = L.traction(dv_i, P_i, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eq 13, Eq 15
     F_o = L.traction(dv_o, P_o, p[P_MUMAX], p[P_VSAT], p[P_FSIGN])  # Eq 19, Eq 21
-    if p[P_LUB] != 0.0:  # EHL traction instead of Eq 15 / Eq 21 (docs/model.md, lubricated)
+    if extras and p[P_LUB] != 0.0:  # EHL traction instead of Eq 15 / Eq 21 (docs/model.md, lubricated)
         F_i, F_o = _ehl_tractions(dv_i, dv_o, P_i, P_o, rev, eta_dot, p)
     return cb, sb, (P_i, P_o, F_i, F_o, P_fc, P_rc, P_cr)  # in the order of interface.ROLLER_FORCES
 
@@ -390,10 +398,30 @@ def load_force(t, p):
     return p[P_FA]
 
 
-@njit(RHS_SIG, cache=True)
-def rhs(t, y, p, dydt):
-    """dy/dt of the bearing-pedestal system, Eq 29, written into ``dydt`` (no allocation)."""
-    Z = int(p[P_Z])
+#: Rollers per pass of the roller loop (the length of ``_rhs``'s scratch arrays)
+BLOCK = 16
+
+
+@intrinsic
+def _stack_block(typingctx):
+    """Pointer to ``BLOCK`` float64 on the stack of the calling function: a scratch array that
+    costs no allocation and that no other thread sees (ensembles run members in threads)."""
+    def codegen(context, builder, signature, args):
+        return cgutils.alloca_once(builder, ir.DoubleType(), size=BLOCK)
+
+    return types.CPointer(types.float64)(), codegen
+
+
+@njit(cache=True, inline="always")
+def _rhs(t, y, p, dydt, defect, extras):
+    """Body of ``rhs``, with the flags of ``_roller`` as constants.
+
+    The roller loop runs in passes of ``BLOCK`` rollers and writes each roller's accelerations and
+    its terms of the ring and cage sums into stack scratch; the sums are then taken in roller
+    order (the order of one loop over the rollers, so no reassociation).  With ``defect`` and
+    ``extras`` off the pass has no call and no branch, and LLVM vectorises it (AVX2: 4 rollers
+    per instruction)."""
+    Z = min(max(int(p[P_Z]), 0), 1 << 20)  # known >= 0: the indices need no wraparound test
     nq = int(p[P_NQ])
     m = p[P_M]
     r_r = p[P_RR]
@@ -402,6 +430,16 @@ def rhs(t, y, p, dydt):
     g = p[P_G]
     for i in range(nq):
         dydt[i] = y[nq + i]
+    a_spin = carray(_stack_block(), BLOCK)  # the rollers' accelerations (Eq 1, 2, 3), copied to
+    a_rev = carray(_stack_block(), BLOCK)  # dydt after the pass: stores that cannot alias y or p
+    a_rad = carray(_stack_block(), BLOCK)
+    f_xi = carray(_stack_block(), BLOCK)
+    f_yi = carray(_stack_block(), BLOCK)
+    f_c = carray(_stack_block(), BLOCK)
+    f_xo = carray(_stack_block(), BLOCK)
+    f_yo = carray(_stack_block(), BLOCK)
+    f_xc = carray(_stack_block(), BLOCK)
+    f_yc = carray(_stack_block(), BLOCK)
     sum_xi = 0.0
     sum_yi = 0.0
     sum_c = 0.0
@@ -409,36 +447,50 @@ def rhs(t, y, p, dydt):
     sum_yo = 0.0
     sum_xc = 0.0
     sum_yc = 0.0
-    for j in range(Z):
-        cb, sb, f = _roller(j, t, y, p, Z, nq)
-        P_i, P_o, F_i, F_o, P_fc, P_rc, P_cr = f
-        F_fc = mu_c * P_fc  # Eq 7
-        F_rc = mu_c * P_rc  # Eq 10
-        w_dot = y[nq + Z + j]
-        F_m = m * r_m * w_dot * w_dot  # Eq 6
-        # Eq 1: J eta'' = (F_i + F_o - F_fc - F_rc) r_r, J = m r_r^2 (paper) or m r_r^2 / 2
-        dydt[nq + j] = (F_i + F_o - F_fc - F_rc) * r_r / p[P_JR]
-        # Eq 2
-        dydt[nq + Z + j] = (F_i - F_o - m * g * cb - P_fc + P_rc) / (m * r_m)
-        # Eq 3
-        dydt[nq + 2 * Z + j] = (P_i - P_o - m * g * sb - F_fc + F_rc + F_m - P_cr) / m
-        sum_xi += -P_i * cb + F_i * sb  # Eq 25
-        sum_yi += -P_i * sb - F_i * cb
-        sum_c += (P_fc - P_rc) * r_m  # Eq 27
-        sum_xo += P_o * cb - F_o * sb  # Eq 28
-        sum_yo += P_o * sb + F_o * cb
-        sum_xc += (P_rc - P_fc) * sb + (F_fc - F_rc) * cb  # on the cage: Eq 2, Eq 3's pocket terms reversed
-        sum_yc += (P_fc - P_rc) * cb + (F_fc - F_rc) * sb
-        sum_xc += P_cr * cb
-        sum_yc += P_cr * sb
-        if p[P_LUB] != 0.0:  # rolling forces (each against the rolling on its ring) and drag
-            F_Ri, F_Ro, F_D = lubricated_drag(j, y, p, Z, nq, P_i, P_o)
-            dydt[nq + Z + j] += (F_Ri - F_Ro - F_D) / (m * r_m)
-            sum_xi += F_Ri * sb  # the inner ring: -F_Ri e_t, a resisting torque on the shaft
-            sum_yi -= F_Ri * cb
-            sum_xo -= F_Ro * sb  # the outer ring: +F_Ro e_t, dragged along
-            sum_yo += F_Ro * cb
-    if p[P_LUB] != 0.0 and p[P_LAND_FILM] == 0.0:  # the cage's guiding land in the oil-air mixture
+    for j0 in range(0, Z, BLOCK):
+        n = min(BLOCK, Z - j0)
+        for k in range(n):
+            j = j0 + k
+            cb, sb, f = _roller(j, t, y, p, Z, nq, defect, extras)
+            P_i, P_o, F_i, F_o, P_fc, P_rc, P_cr = f
+            F_fc = mu_c * P_fc  # Eq 7
+            F_rc = mu_c * P_rc  # Eq 10
+            w_dot = y[nq + Z + j]
+            F_m = m * r_m * w_dot * w_dot  # Eq 6
+            # Eq 1: J eta'' = (F_i + F_o - F_fc - F_rc) r_r, J = m r_r^2 (paper) or m r_r^2 / 2
+            a_spin[k] = (F_i + F_o - F_fc - F_rc) * r_r / p[P_JR]
+            # Eq 2
+            a_rev[k] = (F_i - F_o - m * g * cb - P_fc + P_rc) / (m * r_m)
+            # Eq 3
+            a_rad[k] = (P_i - P_o - m * g * sb - F_fc + F_rc + F_m - P_cr) / m
+            f_xi[k] = -P_i * cb + F_i * sb  # Eq 25
+            f_yi[k] = -P_i * sb - F_i * cb
+            f_c[k] = (P_fc - P_rc) * r_m  # Eq 27
+            f_xo[k] = P_o * cb - F_o * sb  # Eq 28
+            f_yo[k] = P_o * sb + F_o * cb
+            # on the cage body: Eq 2, Eq 3's pocket terms reversed, and the radial pocket force
+            f_xc[k] = (P_rc - P_fc) * sb + (F_fc - F_rc) * cb + P_cr * cb
+            f_yc[k] = (P_fc - P_rc) * cb + (F_fc - F_rc) * sb + P_cr * sb
+            if extras and p[P_LUB] != 0.0:  # rolling forces (each against the rolling on its ring), drag
+                F_Ri, F_Ro, F_D = lubricated_drag(j, y, p, Z, nq, P_i, P_o)
+                a_rev[k] += (F_Ri - F_Ro - F_D) / (m * r_m)
+                f_xi[k] += F_Ri * sb  # the inner ring: -F_Ri e_t, a resisting torque on the shaft
+                f_yi[k] -= F_Ri * cb
+                f_xo[k] -= F_Ro * sb  # the outer ring: +F_Ro e_t, dragged along
+                f_yo[k] += F_Ro * cb
+        for k in range(n):
+            dydt[nq + j0 + k] = a_spin[k]
+            dydt[nq + Z + j0 + k] = a_rev[k]
+            dydt[nq + 2 * Z + j0 + k] = a_rad[k]
+        for k in range(n):  # the sums in roller order
+            sum_xi += f_xi[k]
+            sum_yi += f_yi[k]
+            sum_c += f_c[k]
+            sum_xo += f_xo[k]
+            sum_yo += f_yo[k]
+            sum_xc += f_xc[k]
+            sum_yc += f_yc[k]
+    if extras and p[P_LUB] != 0.0 and p[P_LAND_FILM] == 0.0:  # the guiding land in the oil-air mixture
         sum_c -= L.cage_drag(y[nq + 3 * Z + 2], p[P_CAGE_DRAG])
     ring_g = p[P_RING_G] * g
     F = load_force(t, p)  # Eq 26
@@ -455,8 +507,32 @@ def rhs(t, y, p, dydt):
     v_yo = y[nq + 3 * Z + 4]
     dydt[nq + 3 * Z + 3] = (sum_xo - p[P_C] * v_xo - p[P_K] * x_o) / p[P_MOUT]  # Eq 28
     dydt[nq + 3 * Z + 4] = (sum_yo - p[P_C] * v_yo - p[P_K] * y_o) / p[P_MOUT] - ring_g
-    if p[P_CAGE_BODY] != 0.0:  # the cage centre (docs/model.md, cage body)
+    if extras and p[P_CAGE_BODY] != 0.0:  # the cage centre (docs/model.md, cage body)
         _cage_centre(y, p, Z, nq, sum_xc, sum_yc, dydt)
+
+
+@njit(cache=True, inline="always")
+def _is_plain(p):
+    """Whether the roller loop may run without the defect and the extras (``_roller``)."""
+    return (p[P_DEFECT] == 0.0 and p[P_CAGE_BODY] == 0.0 and p[P_POCKET_HALF] == 0.0
+            and p[P_LUB] == 0.0)
+
+
+# error_model "numpy": a division does not test its divisor for zero (Python's ZeroDivisionError
+# would be an exit from the roller loop, which stops the vectoriser); every divisor here is a
+# parameter that Params checks to be > 0, or a sum of them.
+@njit(RHS_SIG, cache=True, error_model="numpy")
+def rhs(t, y, p, dydt):
+    """dy/dt of the bearing-pedestal system, Eq 29, written into ``dydt`` (no allocation).
+
+    sin, cos and the Hertz power by ``elementary`` (no libm call); a plain bearing (no defect, no
+    cage body, no pocket clearance, not lubricated: the paper, consistent and engineering
+    variants and the ablation) takes a roller loop that LLVM vectorises (issue 23,
+    docs/reproduction.md "RHS cost")."""
+    if _is_plain(p):
+        _rhs(t, y, p, dydt, False, False)
+    else:
+        _rhs(t, y, p, dydt, True, True)
 
 
 @njit(cache=True)

@@ -21,13 +21,19 @@ import math
 
 from numba import njit
 
+from .elementary import pow109, root9, sqrt
+
 EXP = 10.0 / 9.0  # Hertz line-contact load exponent, Eq 16 and Eq 22
 
 
 @njit(cache=True, inline="always")
 def hertz(k, gap):
-    """Eq 16, Eq 17 / Eq 22, Eq 23: P = k Gamma^(10/9) H(Gamma)."""
-    return k * gap**EXP if gap > 0.0 else 0.0
+    """Eq 16, Eq 17 / Eq 22, Eq 23: P = k Gamma^(10/9) H(Gamma).
+
+    Gamma^(10/9) by ``elementary.pow109`` (no libm ``pow``, so that the roller loop vectorises:
+    ``kernels.rhs``; within 2 ulp of the exact power)."""
+    g = gap if gap > 0.0 else 1.0  # any positive value: the result is 0 below
+    return k * pow109(g) if gap > 0.0 else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -40,16 +46,17 @@ def damped_hertz(k, gap, rate, zeta, mass):
     damping ratio exactly zeta (so the log decrement is 2 pi zeta / sqrt(1 - zeta^2)); c vanishes
     with the deflection, so the force is continuous at first touch (the point of Hunt & Crossley,
     1975, J. Appl. Mech. 42, 440) and the contact releases without adhesion.  zeta = 0 gives
-    ``hertz`` exactly.
+    ``hertz`` exactly.  Written with selects, not branches, so that the roller loop vectorises;
+    Gamma^(1/9) by ``elementary.root9`` (as in ``hertz``), shared by the force and the stiffness.
     """
-    if gap <= 0.0:
-        return 0.0
-    elastic = k * gap**EXP
-    if zeta == 0.0:
-        return elastic
-    k_t = EXP * k * gap ** (EXP - 1.0)
-    total = elastic + 2.0 * zeta * math.sqrt(k_t * mass) * rate
-    return total if total > 0.0 else 0.0
+    g = gap if gap > 0.0 else 1.0  # any positive value: the result is 0 below
+    root = root9(g)
+    elastic = k * (g * root)  # = k pow109(g), as in ``hertz``
+    k_t = EXP * k * root
+    total = elastic + 2.0 * zeta * sqrt(k_t * mass) * rate
+    total = total if total > 0.0 else 0.0
+    total = elastic if zeta == 0.0 else total
+    return total if gap > 0.0 else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -62,11 +69,9 @@ def traction(dv, P, mu_max, v_sat, fsign):
     """
     adv = abs(dv)
     mu = mu_max * adv / v_sat if adv < v_sat else mu_max  # Eq 15, Eq 21
-    if dv > 0.0:
-        return fsign * mu * P
-    elif dv < 0.0:
-        return -fsign * mu * P
-    return 0.0
+    force = fsign * mu * P
+    force = -force if dv < 0.0 else force  # selects, not branches: the roller loop vectorises
+    return force if dv != 0.0 else 0.0
 
 
 @njit(cache=True, inline="always")
@@ -75,22 +80,14 @@ def pocket(k_c, r_m, rel, rel_rate, zeta, mass):
     ``rel`` from its pocket centre (the paper's pocket has no clearance).
 
     With ``zeta`` > 0 a viscous term c r_m rel_rate, c = 2 zeta sqrt(k_c m), m the roller-cage
-    reduced mass, acts in the closed side of the pocket, and never pulls."""
-    if rel > 0.0:
-        P = k_c * r_m * rel  # Eq 8
-        if zeta != 0.0:
-            P += 2.0 * zeta * math.sqrt(k_c * mass) * r_m * rel_rate
-            if P < 0.0:
-                P = 0.0
-        return P, 0.0
-    if rel < 0.0:
-        P = -k_c * r_m * rel  # Eq 11
-        if zeta != 0.0:
-            P -= 2.0 * zeta * math.sqrt(k_c * mass) * r_m * rel_rate
-            if P < 0.0:
-                P = 0.0
-        return 0.0, P
-    return 0.0, 0.0
+    reduced mass, acts in the closed side of the pocket, and never pulls.  Written with selects,
+    not branches, so that the roller loop vectorises."""
+    P = k_c * r_m * rel  # Eq 8 (rel > 0); Eq 11 is -P (rel < 0)
+    damp = 2.0 * zeta * sqrt(k_c * mass) * r_m * rel_rate
+    P = P + damp if zeta != 0.0 else P
+    front = P if P > 0.0 else 0.0
+    rear = -P if P < 0.0 else 0.0
+    return (front if rel > 0.0 else 0.0), (rear if rel < 0.0 else 0.0)
 
 
 @njit(cache=True, inline="always")

@@ -1,0 +1,1 @@
+"""Frozen baseline of the RHS for benchmarks/rhs.py (see its modules)."""
