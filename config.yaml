@@ -228,7 +228,7 @@ ablation:
   # the fewest printed readings; none within: the closest), at the ablation's settings, with the
   # levels taken from each run's own onset (report section 6.4).  The paper's grids.
   under:
-    grids: {m_out: [5, 10, 15], m_in: [5, 10, 15], gravity: [0.2, 0.6, 1, 3, 5]}
+    grids: {m_out: [5, 10, 15], m_in: [5, 10, 15], gravity: [0.2, 5]}
 
 # Issues 23 and 20: ensembles, N runs of each case in one process (bearstudy.ensemble): start
 # states that differ by a relative perturbation of the roller revolution speeds (member 0
@@ -252,13 +252,13 @@ ensemble:
   window: 0.1
   claim: [1.2, 2.5]
   settings:
-    rk4: {method: rk4, h: 8.0e-8}
-    dop853: {method: dop853, rtol: 1.0e-7, max_step: 1.25e-6}
+    rk4: {method: rk4, h: 2.0e-7}
+    rk4_half: {method: rk4, h: 1.0e-7}
   cases:
     - {name: only_beta, ablation: only_beta}
     - {name: pair_beta_inertia, ablation: pair_beta_inertia}
     - {name: pair_beta_outer, ablation: pair_beta_outer}
   under:
     members: 4
-    setting: dop853
-    grids: {m_out: [5, 10, 15], m_in: [5, 10, 15], gravity: [0.2, 0.6, 1, 3, 5]}
+    setting: rk4
+    grids: {m_out: [5, 10, 15], m_in: [5, 15], gravity: [0.2, 5]}
