@@ -133,3 +133,101 @@ def test_a_lubricated_land_guided_cage_runs_on_its_film():
     eps = ds.cage_eccentricity.values / land["cage_clearance"]
     assert np.all(np.isfinite(eps)) and eps.mean() < 1.0
     assert np.mean(ds.cage_land_force.values > 0.0) < 0.5
+
+
+def _lubricant_off(p, names):
+    """The parameter vector with the lubricant's non-traction terms named off (the land film's
+    factor left a tiny positive number, so that the kernel keeps its film branch, not Petroff's)."""
+    from bearstudy import kernels as Kn
+
+    q = p.copy()
+    for name in names:
+        q[getattr(Kn, name)] = 1e-300 if name == "P_LAND_FILM" else 0.0
+    return q
+
+
+@pytest.mark.parametrize("guidance", ["outer_land", "inner_land", "fixed"])
+def test_the_lubricant_power_is_what_the_kernel_applies(guidance):
+    """Power balance of the lubricant's non-traction terms (item 2 of issue 19's round 4): at
+    perturbed states of the lubricated bearing, the power that ehl.lubricant_powers counts on the
+    states equals the kernel's own, sum_i m_i (a_i - a_i') v_i over every coordinate (a' the
+    accelerations with the rolling forces, the drag and the land's film or Petroff moment off).
+    In the land-film case the land's dissipation is the film's (Couette moment and film force),
+    which the kernel applies instead of the Petroff moment: on the outer land (the ring does not
+    turn) it is exactly minus the kernel's land power, and the drag power counts it."""
+    from bearstudy import ehl
+    from bearstudy import kernels as Kn
+    from bearstudy.equilibrium import equilibrium_state
+
+    land = {} if guidance == "fixed" else {"cage_guidance": guidance, "pocket_clearance": 2e-4,
+                                            "cage_clearance": 5e-5}
+    P = Params.from_dict({"load": 200.0, "speed": 6000.0, **land}, variant="lubricated")
+    p = P.to_array()
+    y0 = equilibrium_state(P)
+    lay = I.layout(P.Z, I.bodies_of(P))
+    nq = lay["nq"]
+    rng = np.random.default_rng(5)
+    ys = np.repeat(y0[None], 12, axis=0)
+    ys[:, nq:] *= 1 + rng.normal(0, 0.02, (12, nq))
+    ys[:, nq:] += rng.normal(0, 1e-3, (12, nq)) * (np.abs(y0[nq:]).max() > 0)  # ring, cage centre speeds
+    if land:
+        ring = "i" if guidance == "inner_land" else "o"
+        ang = rng.uniform(0, 2 * math.pi, 12)
+        e = rng.uniform(0.2, 0.8, 12) * P.cage_clearance
+        ys[:, lay["x_c"]] = ys[:, lay[f"x_{ring}"]] + e * np.cos(ang)
+        ys[:, lay["y_c"]] = ys[:, lay[f"y_{ring}"]] + e * np.sin(ang)
+    times = rng.uniform(0, 0.01, 12)
+    accel = np.empty_like(ys)
+    forces = np.empty((12, Kn.N_ROLLER_FORCES, P.Z))
+    Kn.observe(times, ys, p, accel, forces)
+    m = np.array(I.inertias(P))
+
+    def kernel_power(q):
+        a_off = np.array([Kn.rhs_numpy_call(t, y, q) for t, y in zip(times, ys, strict=True)])
+        return ((accel[:, nq:] - a_off[:, nq:]) * m * ys[:, nq:]).sum(axis=1)
+
+    every = ["P_RR_I", "P_RR_O", "P_DRAG", "P_CAGE_DRAG"]
+    every += ["P_LAND_COUETTE", "P_LAND_FILM"] if land else []
+    expected = kernel_power(_lubricant_off(p, every))
+    got = ehl.lubricant_powers(P, ys, forces, times)
+    scale = np.abs(got["rolling"]).max()
+    np.testing.assert_allclose(got["states"], expected, rtol=1e-7, atol=1e-9 * scale)
+    assert np.all(got["rolling"] > 0) and np.all(got["drag"] > 0)
+    if land:
+        land_kernel = kernel_power(_lubricant_off(p, ["P_LAND_COUETTE", "P_LAND_FILM"]))
+        assert np.all(np.abs(land_kernel) > 0)  # the film acts
+        if guidance == "outer_land":
+            np.testing.assert_allclose(got["land"], -land_kernel, rtol=1e-7, atol=1e-12 * scale)
+        # the Petroff moment is not what the kernel applies here: it would count something else
+        petroff = p[Kn.P_CAGE_DRAG] * ys[:, nq + lay["phi_c"]] ** 2
+        assert not np.allclose(got["land"], petroff, rtol=1e-3)
+    else:
+        np.testing.assert_allclose(got["land"], p[Kn.P_CAGE_DRAG] * ys[:, nq + lay["phi_c"]] ** 2, rtol=1e-12)
+        assert "land_film" not in I.bodies_of(P)
+
+
+def test_the_land_film_force_and_moment_are_dataset_variables_shown_by_show(tmp_path, capsys):
+    """A short lubricated outer-land run stores the land film's force and Couette moment with
+    units and long names (none without the film), their summaries and the land's power, and
+    `bearstudy show` prints them."""
+    import bearstudy
+    from bearstudy.cli import main
+    from bearstudy.io import write_result
+
+    land = {"cage_guidance": "outer_land", "pocket_clearance": 2e-4, "cage_clearance": 5e-5}
+    ds = bearstudy.simulate(variant="lubricated", duration=0.004, settle=0.0, sample_rate=20000, **land)
+    for name, units in (("cage_land_film_force", "N"), ("cage_land_film_moment", "N m")):
+        assert ds[name].attrs["units"] == units and ds[name].attrs["long_name"]
+        assert ds[name].dims == ("time",)
+    assert "cage_land_film_fx" not in ds
+    assert float(ds.cage_land_film_force.max()) > 0
+    assert float(ds.cage_land_film_force_max) == float(ds.cage_land_film_force.max())
+    assert ds.cage_land_power.attrs["units"] == "W" and float(ds.cage_land_power) > 0
+    # the Couette moment drags the cage against its rotation on the standing outer ring
+    assert np.all(ds.cage_land_film_moment.values < 0)
+    dry = bearstudy.simulate(variant="engineering", duration=0.002, settle=0.0, sample_rate=20000, **land)
+    assert "cage_land_film_force" not in dry and "cage_land_force" in dry
+    store = tmp_path / "run.zarr"
+    write_result(ds, store)
+    assert main(["show", str(store)]) == 0
+    assert "land film" in capsys.readouterr().out

@@ -230,6 +230,11 @@ def _headline(ds) -> str:
                      f"outside it: {rate(ds.roller_slip_out_zone)}")
         lines.append(f"power: traction {float(ds.traction_power):.4g} W, "
                      f"rolling forces and drag {float(ds.drag_power):.4g} W")
+    if "cage_land_film_force_mean" in ds:  # a lubricated land-guided cage
+        lines.append(f"cage land film: force mean {float(ds.cage_land_film_force_mean):.4g} N, "
+                     f"max {float(ds.cage_land_film_force_max):.4g} N; Couette moment "
+                     f"{float(ds.cage_land_film_moment_mean):.4g} N m; "
+                     f"power {float(ds.cage_land_power):.4g} W")
     return "\n".join(lines)
 
 

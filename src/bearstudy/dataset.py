@@ -113,7 +113,7 @@ def build_dataset(params: Params, settings: SolverSettings, times: np.ndarray,
     if params.lubrication == "ehl":  # film, Lambda, slip in/out of the load zone, power losses
         from .ehl import lubricated_variables
 
-        data.update(lubricated_variables(params, states, forces))
+        data.update(lubricated_variables(params, states, forces, times))
     ds = xr.Dataset(data, coords={
         "time": ("time", times, {"units": "s", "long_name": "time"}),
         "roller": ("roller", np.arange(1, Z + 1), {"units": "1", "long_name": "roller number j"}),

@@ -245,8 +245,13 @@ BLOCKS: tuple[Block, ...] = (
 
 
 def bodies_of(params: Any) -> frozenset[str]:
-    """The optional bodies a parameter set switches on."""
-    return frozenset({"cage"} if params.cage_guidance != "fixed" else ())
+    """The optional bodies a parameter set switches on: the cage centre ('cage'), and with a
+    lubricated land-guided cage the land's oil film ('land_film': observables only, no states)."""
+    if params.cage_guidance == "fixed":
+        return frozenset()
+    if params.lubrication == "ehl" and params.cage_guidance in ("outer_land", "inner_land"):
+        return frozenset({"cage", "land_film"})
+    return frozenset({"cage"})
 
 
 def blocks(bodies: Iterable[str] = (), table: Iterable[Block] | None = None) -> list[Block]:
@@ -347,6 +352,13 @@ BODY_OUTPUTS: tuple[Output, ...] = (
     Output("cage_land_force", "N", "cage-land contact normal force", body="cage"),
     Output("cage_land_friction", "N", "cage-land friction force on the cage, along its rotation",
            body="cage"),
+    # the guiding land's oil film (docs/model.md, lubricated contacts; kernels._land_film)
+    Output("cage_land_film_force", "N", "magnitude of the guiding land's oil film force on the cage "
+           "(Ocvirk short bearing, laws.short_bearing)", body="land_film"),
+    Output("cage_land_film_moment", "N m", "Couette moment of the guiding land's oil film on the cage, "
+           "along its rotation (laws.land_couette)", body="land_film"),
+    Output("cage_land_film_fx", "N", "land film force on the cage, x", stored=False, body="land_film"),
+    Output("cage_land_film_fy", "N", "land film force on the cage, y", stored=False, body="land_film"),
 )
 N_BODY_OUTPUTS = len(BODY_OUTPUTS)
 

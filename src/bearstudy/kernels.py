@@ -477,7 +477,8 @@ def observe(times, states, p, accel, forces):
 @njit(cache=True)
 def observe_bodies(times, states, p, out):
     """For each sample, the observables of the optional bodies (interface.BODY_OUTPUTS) into
-    ``out[k, :]``: the cage-land normal force and the land friction force on the cage."""
+    ``out[k, :]``: the cage-land normal force and the land friction force on the cage; with the
+    land's oil film, its force's magnitude, its Couette moment on the cage and the force's x, y."""
     Z = int(p[P_Z])
     nq = int(p[P_NQ])
     for k in range(times.shape[0]):
@@ -487,6 +488,12 @@ def observe_bodies(times, states, p, out):
             N, F, nx, ny, s, g = _cage_land(states[k], p, Z, nq)
             out[k, 0] = N
             out[k, 1] = F
+            if p[P_LAND_FILM] != 0.0:  # the same film _cage_centre applies
+                cx, cy, M = _land_film(states[k], p, Z, nq)
+                out[k, 2] = math.hypot(cx, cy)
+                out[k, 3] = M
+                out[k, 4] = cx
+                out[k, 5] = cy
 
 
 def rhs_numpy_call(t: float, y: np.ndarray, p: np.ndarray) -> np.ndarray:
