@@ -6,8 +6,11 @@
    what it saves.
 2. Slip against tolerance for the lubricated variant: cage slip, roller slip in and out of the
    load zone at 1x, 10x, 100x tighter, against 1000x tighter.
+3. (--relaxation) Slip against the traction's numerical compliance tau_min
+   (``traction_relaxation``: 20 us, the default, down to 0.2 us) at the default tolerance, with
+   the steps it costs: whether the slip is the physics' or the safeguard's.
 
-    python benchmarks/lubricated.py [--duration 0.1] [--speed 3000] [--load 10]
+    python benchmarks/lubricated.py [--duration 0.1] [--speed 3000] [--load 10] [--relaxation]
 """
 
 from __future__ import annotations
@@ -28,7 +31,13 @@ def main() -> None:
     parser.add_argument("--speed", type=float, default=3000.0)
     parser.add_argument("--load", type=float, default=200.0)
     parser.add_argument("--no-convergence", action="store_true")
+    parser.add_argument("--relaxation", action="store_true",
+                        help="only the slip against traction_relaxation (item 3)")
+    parser.add_argument("--oil-temperature", type=float, default=None)
     args = parser.parse_args()
+    if args.relaxation:
+        relaxation(args)
+        return
     settings = SolverSettings(duration=args.duration, settle=0.0, sample_rate=20000)
     op = {"speed": args.speed, "load": args.load}
     for v in ("engineering", "lubricated"):  # load the numba cache outside the timing
@@ -68,6 +77,24 @@ def main() -> None:
         wall = time.perf_counter() - t0
         diffs = " | ".join(f"{float(ds[s]) - float(ref[s]):+.2e}" for s in SLIPS)
         print(f"| {factor:g}x | {ds.attrs['n_accepted']} | {wall:.1f} | {diffs} |")
+
+
+def relaxation(args) -> None:
+    op = {"speed": args.speed, "load": args.load}
+    if args.oil_temperature is not None:
+        op["oil_temperature"] = args.oil_temperature
+    settings = SolverSettings(duration=args.duration, settle=args.duration / 2, sample_rate=20000)
+    print(f"\nslip against traction_relaxation ({args.duration:g} s, settle {args.duration / 2:g} s, "
+          f"{op})")
+    print("\n| traction_relaxation [us] | steps | wall [s] | " + " | ".join(f"{s} [%]" for s in SLIPS) + " |")
+    print("|---|---|---|" + "---|" * len(SLIPS))
+    for tau in (2e-5, 2e-6, 6e-7, 2e-7):
+        t0 = time.perf_counter()
+        ds = bearstudy.simulate(Params.from_dict({**op, "traction_relaxation": tau}, variant="lubricated"),
+                                settings)
+        wall = time.perf_counter() - t0
+        print(f"| {tau * 1e6:g} | {ds.attrs['n_accepted']} | {wall:.1f} | "
+              + " | ".join(f"{float(ds[s]):.4g}" for s in SLIPS) + " |")
 
 
 if __name__ == "__main__":

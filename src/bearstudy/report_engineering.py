@@ -267,21 +267,47 @@ def skidding_section(ds: xr.Dataset, number: int) -> list[str]:
                f"{_span(ds['traction_power'].sel(variant=v).values, 3, ' W')}, rolling forces and drag "
                f"{_span(ds['drag_power'].sel(variant=v).values, 3, ' W')}.")
     held = summary[summary["slip"] == "cage_slip_rate"].set_index("against")["verdict"].to_dict()
+    verdicts = summary.set_index(["slip", "against"])["verdict"].to_dict()
     out.append(
         "- Published: Harris 1966 and Poplawski 1972 (cylindrical roller bearings, traction against "
         "viscous drag of rollers and cage) and Guo & Keller 2020 (a wind-turbine gearbox bearing: 60 % "
         "cage and 80 % unloaded-roller slip at low load and cold oil) find the slip rising with speed, "
         "falling with load and falling as the oil warms. Ours, cage slip: speed "
         f"{held.get('speed', 'n/a')}, load {held.get('load', 'n/a')}, oil temperature "
-        f"{held.get('oil_temperature', 'n/a')}. Why (docs/model.md, lubricated contacts, what the "
-        "skidding runs found): an unloaded roller is braked by its outer contact's rolling force and "
-        "the mixture's drag, both rising with speed, while the loaded rollers' traction weakens as "
-        "the film thickens; so the slip rises with speed and falls with load. With Parker's oil-air "
-        "fraction (a jet-lubricated cavity, 100 cm3/min) it stays below a percent; an oil bath "
-        "(`oil_fraction = 0.3`) gives several percent. The model's drag is inertial (rho_mix v^2) "
-        "while its traction weakens as the oil thins, so the slip rises as the oil warms: the "
-        "viscous losses that make a cold oil brake more (churning, the roller-pocket hydrodynamic "
-        "drag) are not in the model.\n")
+        f"{held.get('oil_temperature', 'n/a')}; roller slip outside the load zone: speed "
+        f"{verdicts.get(('roller_slip_out_zone', 'speed'), 'n/a')}, load "
+        f"{verdicts.get(('roller_slip_out_zone', 'load'), 'n/a')}, oil temperature "
+        f"{verdicts.get(('roller_slip_out_zone', 'oil_temperature'), 'n/a')}.")
+    by_load = S.line_rhos(ds, "cage_slip_rate", "oil_temperature", "load")
+    if by_load:
+        falls = [f"{k:g}" for k, r in by_load.items() if r <= -S.TREND_RHO]
+        rises = [f"{k:g}" for k, r in by_load.items() if r >= S.TREND_RHO]
+        out.append(
+            "- Cage slip against oil temperature, mean rho over the speeds at each load: "
+            + ", ".join(f"{k:g} N {fmt(r, 2)}" for k, r in by_load.items())
+            + f". It falls as the oil warms (as published) at {', '.join(falls) or 'no'} N and rises at "
+            f"{', '.join(rises) or 'no'} N.")
+    out.append(
+        "- Why (docs/model.md, lubricated contacts, what the skidding runs found): the cage is braked "
+        "by the rolling forces and the mixture's drag, both rising with speed, and driven by the "
+        "loaded rollers' traction, which grows with load; so its slip rises with speed and falls with "
+        "load. Where the load is light the traction's zero-slip slope (eta_p / (h p), eta0^0.31 exp("
+        "alpha p)) falls as the oil thins faster than the brake (the rolling forces fall as eta0^0.66, "
+        "the drag is inertial, rho_mix v^2): a warm oil brakes less but drives less still, and the "
+        "slip rises as the oil warms; the viscous losses that make a cold oil brake more in a real "
+        "bearing (churning, the roller-pocket and roller-end hydrodynamic drag) are not in the "
+        "model. Nothing brakes a roller's spin but the pocket's Coulomb friction (the rolling forces "
+        "and the drag act on its orbit), while the centrifugal contact that restores the spin grows "
+        "as n^2: the unloaded rollers' slip falls with speed, unlike the published one. With "
+        "Parker's oil-air fraction (a jet-lubricated cavity) every slip stays below a percent, far "
+        "below Guo & Keller's; an oil bath (`oil_fraction = 0.3`) gives several percent.")
+    out.append(
+        "- Which numbers are the physics': where the loaded contacts are heavy (1000 N and above in "
+        "this grid) the cage slip is set by the traction's numerical compliance (`traction_relaxation`"
+        f" = {fmt(float(ds.attrs.get('param_traction_relaxation', 2e-5)) * 1e6, 3)} us; docs/"
+        "reproduction.md, what the skidding study found: proportional to it down to 0.2 us): there "
+        "it is an upper bound, and its temperature trend no evidence either way; at 10 N the default "
+        "underestimates the cage slip by about 20 %.\n")
     return out
 
 

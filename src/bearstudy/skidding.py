@@ -74,6 +74,16 @@ def trends(ds: xr.Dataset, metric: str = "cage_slip_rate") -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def line_rhos(ds: xr.Dataset, metric: str, dim: str, by: str) -> dict[float, float]:
+    """The mean Spearman rho of ``metric`` against ``dim`` at each value of ``by`` (over the lines
+    of the third dimension): where along ``by`` a trend holds and where not."""
+    t = trends(ds, metric)
+    t = t[t["against"] == dim]
+    if t.empty or by not in t:
+        return {}
+    return {float(k): float(v) for k, v in t.groupby(by)["rho"].mean().items()}
+
+
 def summary(ds: xr.Dataset) -> pd.DataFrame:
     """Each slip against each dimension by the report's rule, beside the published trend."""
     from .comparisons import trend_verdict
