@@ -1,12 +1,16 @@
 """Cost and convergence of the lubricated variant (issue 19).
 
 1. Cost per simulated second, lubricated against engineering, at the default accuracy (DOP853,
-   rtol 1e-7), both in one process (goal: at most 2x), at 3000 r/min and 200 N; and the
+   rtol 1e-7), both in one process (goal: at most 2x), at 3000 r/min and 200 N, in wall time and
+   in the thread's CPU time (which other processes on a shared machine do not inflate); and the
    lubricated run without the step-safe traction compliance (traction_relaxation = 0), to show
    what it saves.
 2. Slip against tolerance for the lubricated variant: cage slip, roller slip in and out of the
    load zone at 1x, 10x, 100x tighter, against 1000x tighter.
-3. (--relaxation) Slip against the traction's numerical compliance tau_min
+3. (--per-call) The bare RHS per call at the states of a 10 ms run, lubricated against
+   engineering, in the thread's CPU time (the best of 25 interleaved repeats): the per-call part
+   of the cost ratio, without the integrator and the step count.
+4. (--relaxation) Slip against the traction's numerical compliance tau_min
    (``traction_relaxation``: 20 us, the default, down to 0.2 us) at the default tolerance, with
    the steps it costs: whether the slip is the physics' or the safeguard's.
 
@@ -34,7 +38,11 @@ def main() -> None:
     parser.add_argument("--relaxation", action="store_true",
                         help="only the slip against traction_relaxation (item 3)")
     parser.add_argument("--oil-temperature", type=float, default=None)
+    parser.add_argument("--per-call", action="store_true", help="only the bare RHS per call (item 3)")
     args = parser.parse_args()
+    if args.per_call:
+        per_call(args)
+        return
     if args.relaxation:
         relaxation(args)
         return
@@ -47,21 +55,24 @@ def main() -> None:
     rows = {}
     for name, (values, variant) in cases.items():
         P = Params.from_dict(values, variant=variant)
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         try:
             _, _, stats = integrate(P, settings)
         except Exception as exc:  # a collapsed step is a result here
             print(f"| {name} | failed: {' '.join(str(exc).split())[:120]} |")
             continue
-        wall = time.perf_counter() - start
-        rows[name] = (stats["n_accepted"], stats["n_rejected"], stats["n_rhs"], wall / args.duration)
+        wall, cpu = time.perf_counter() - start, time.thread_time() - cpu
+        rows[name] = (stats["n_accepted"], stats["n_rejected"], stats["n_rhs"], wall / args.duration,
+                      cpu / args.duration)
     print(f"\n| case ({args.duration:g} s, {args.speed:g} r/min, {args.load:g} N) | accepted | rejected "
-          "| RHS calls | s per sim s | mean step [us] | cost / engineering | RHS calls / engineering |")
-    print("|---|---|---|---|---|---|---|---|")
+          "| RHS calls | s per sim s | CPU s per sim s | mean step [us] | cost / engineering (wall) "
+          "| cost / engineering (CPU) | RHS calls / engineering |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     eng = rows["engineering"]
-    for name, (acc, rej, rhs, cost) in rows.items():
-        print(f"| {name} | {acc} | {rej} | {rhs} | {cost:.2f} | {args.duration / acc * 1e6:.2f} | "
-              f"{cost / eng[3]:.2f} | {rhs / eng[2]:.2f} |")
+    for name, (acc, rej, rhs, cost, cpu) in rows.items():
+        step = args.duration / acc * 1e6
+        print(f"| {name} | {acc} | {rej} | {rhs} | {cost:.2f} | {cpu:.2f} | {step:.2f} | "
+              f"{cost / eng[3]:.2f} | {cpu / eng[4]:.2f} | {rhs / eng[2]:.2f} |")
     if args.no_convergence:
         return
     P = Params.from_dict(op, variant="lubricated")
@@ -77,6 +88,40 @@ def main() -> None:
         wall = time.perf_counter() - t0
         diffs = " | ".join(f"{float(ds[s]) - float(ref[s]):+.2e}" for s in SLIPS)
         print(f"| {factor:g}x | {ds.attrs['n_accepted']} | {wall:.1f} | {diffs} |")
+
+
+def per_call(args) -> None:
+    import numpy as np
+    from numba import njit
+
+    from bearstudy import kernels as K
+
+    @njit(cache=False)
+    def loop(ys, p, n):
+        out = np.empty(ys.shape[1])
+        s = 0.0
+        for _ in range(n):
+            for i in range(ys.shape[0]):
+                K.rhs(0.001 * i, ys[i], p, out)
+                s += out[0]
+        return s
+
+    cases = {}
+    for v in ("engineering", "lubricated"):
+        P = Params.from_dict({"speed": args.speed, "load": args.load}, variant=v)
+        _, ys, _ = integrate(P, SolverSettings(duration=0.01, settle=0.0, sample_rate=20000))
+        cases[v] = (np.ascontiguousarray(ys), P.to_array())
+        loop(*cases[v], 1)
+    best = dict.fromkeys(cases, np.inf)
+    for _ in range(25):
+        for v, (ys, p) in cases.items():
+            t0 = time.thread_time()
+            loop(ys, p, 5)
+            best[v] = min(best[v], (time.thread_time() - t0) / (5 * ys.shape[0]))
+    print(f"\n| bare RHS ({args.speed:g} r/min, {args.load:g} N) | ns per call (CPU) | / engineering |")
+    print("|---|---|---|")
+    for v in cases:
+        print(f"| {v} | {best[v] * 1e9:.0f} | {best[v] / best['engineering']:.2f} |")
 
 
 def relaxation(args) -> None:

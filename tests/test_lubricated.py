@@ -109,6 +109,22 @@ def test_thermal_factor_is_gupta_and_near_murch_wilson():
         assert L.thermal_factor(Lt, 0.005, 0.5) < L.thermal_factor(Lt, 0.005, 0.0) < g
 
 
+def test_the_hot_path_forms_are_the_laws_to_rounding():
+    """The kernel's cheaper forms (docs/reproduction.md, lubricated cost): tanh from one expm1 and
+    the thermal factor's two powers from one logarithm give the library's values to rounding,
+    tanh odd and exact near zero (where 1 - exp would cancel)."""
+    z = np.r_[0.0, np.geomspace(1e-300, 1e-8, 7), np.geomspace(1e-8, 40.0, 300), 800.0]
+    for x in np.r_[z, -z]:
+        assert L.tanh(x) == pytest.approx(math.tanh(x), rel=4e-16, abs=0.0)
+        assert L.tanh(-x) == -L.tanh(x)
+    for Lt in np.geomspace(1e-4, 30.0, 40):
+        for ph, srr in ((0.0, 0.0), (0.004, 0.0), (0.004, 0.3)):
+            srr_term = 1.0 + 2.23 * srr**0.83 if srr > 0 else 1.0
+            direct = (1 - 13.2 * ph * Lt**0.42) / (1 + 0.213 * srr_term * Lt**0.64)
+            got = L.thermal_factor_ln(math.log(Lt), ph, srr_term)
+            assert got == pytest.approx(min(max(direct, 0.05), 1.0), rel=1e-14)
+
+
 def traction_args(P_params, side=0, **over):
     c = P_params._lubricated_constants()
     oil = P_params.oil
@@ -286,3 +302,17 @@ def test_skidding_rules_and_report_follow_the_published_signs():
     assert h["rho_speed"] == pytest.approx(1.0) and h["rho_load"] == pytest.approx(-1.0)
     text = "\n".join(skidding_section(synthetic_skidding(+1, -1, -1), 9))
     assert "rho = 1" in text and "speed holds, load holds, oil temperature holds" in text
+    assert "validity" not in text
+    # a run outside the validity envelope is named by the section
+    ds = synthetic_skidding(+1, -1, -1)
+    valid = np.ones((1, 3, 3, 3))
+    valid[0, 2, 1, 0] = 0.0
+    ds["run_valid"] = (("variant", "load", "speed", "oil_temperature"), valid)
+    assert S.invalid_cases(ds) == [{"load": 1000.0, "speed": 3000.0, "oil_temperature": 40.0}]
+    assert "1 of 27 runs fail a bound of the validity envelope" in "\n".join(skidding_section(ds, 9))
+    import xarray as xr
+
+    run = xr.Dataset({"film_min_loaded": ((), 1e-7)}, attrs={"validity": "invalid"})
+    assert float(S.skidding_run(run)["run_valid"]) == 0.0
+    run.attrs["validity"] = "warning"
+    assert float(S.skidding_run(run)["run_valid"]) == 1.0

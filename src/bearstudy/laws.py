@@ -182,10 +182,28 @@ def thermal_factor(L, ph_over_E, srr):
     if L <= 0.0:
         return 1.0
     srr_term = 1.0 + 2.23 * srr**0.83 if srr > 0.0 else 1.0
-    phi = (1.0 - 13.2 * ph_over_E * L**0.42) / (1.0 + 0.213 * srr_term * L**0.64)
+    return thermal_factor_ln(math.log(L), ph_over_E, srr_term)
+
+
+@njit(cache=True, inline="always")
+def thermal_factor_ln(ln_L, ph_over_E, srr_term):
+    """``thermal_factor`` from ln L and the sliding term 1 + 2.23 SRR^0.83: both powers of L from
+    one logarithm (exp(0.42 ln L), exp(0.64 ln L): two exponentials instead of two ``pow``, the
+    same value to rounding; the kernel's hot path, docs/reproduction.md, lubricated cost)."""
+    phi = ((1.0 - 13.2 * ph_over_E * math.exp(0.42 * ln_L))
+           / (1.0 + 0.213 * srr_term * math.exp(0.64 * ln_L)))
     if phi < 0.05:
         return 0.05
     return phi if phi < 1.0 else 1.0
+
+
+@njit(cache=True, inline="always")
+def tanh(z):
+    """tanh z from one ``expm1`` (tanh |z| = -m / (2 + m), m = expm1(-2 |z|)): the same value as
+    math.tanh to rounding, exact near 0 (no cancellation), about half libm's tanh's cost."""
+    m = math.expm1(-2.0 * abs(z))
+    t = -m / (2.0 + m)
+    return t if z >= 0.0 else -t
 
 
 @njit(cache=True, inline="always")
@@ -212,8 +230,8 @@ def ehl_traction(dv, P, u, half_c, l, film_c, E, eta0, alpha, therm_c, lam, shea
     a = half_c * sq
     p_mean = P / (2.0 * a * l)
     h = film_c * math.exp(PH_CENTRAL[2] * math.log(u) + PH_CENTRAL[1] * math.log(P)) if u > 0.0 else 0.0
-    if h > 0.0 and therm_c > 0.0:
-        h *= thermal_factor(therm_c * u * u, 4.0 / math.pi * p_mean / E, 0.0)
+    if h > 0.0 and therm_c > 0.0:  # at SRR = 0: the sliding term is 1
+        h *= thermal_factor_ln(math.log(therm_c * u * u), 4.0 / math.pi * p_mean / E, 1.0)
     x = alpha * p_mean
     eta_p = eta0 * math.exp(x if x < 40.0 else 40.0)
     compliance = h * p_mean / eta_p + h * u * p_mean / (shear_modulus * a)
@@ -221,7 +239,7 @@ def ehl_traction(dv, P, u, half_c, l, film_c, E, eta0, alpha, therm_c, lam, shea
         compliance += P / cap_c
     if compliance <= 0.0 or lam <= 0.0:
         return 0.0
-    mu = lam * math.tanh(dv / (compliance * lam))
+    mu = lam * tanh(dv / (compliance * lam))
     return fsign * mu * P
 
 

@@ -266,6 +266,12 @@ def skidding_section(ds: xr.Dataset, number: int) -> list[str]:
                f"Lambda {_span(ds['lambda_loaded'].sel(variant=v).values, 3)}; traction power "
                f"{_span(ds['traction_power'].sel(variant=v).values, 3, ' W')}, rolling forces and drag "
                f"{_span(ds['drag_power'].sel(variant=v).values, 3, ' W')}.")
+    bad = S.invalid_cases(ds)
+    if bad:
+        loads = sorted({c["load"] for c in bad})
+        out.append(f"- {len(bad)} of {int(ds['run_valid'].size)} runs fail a bound of the validity "
+                   f"envelope (docs/model.md; at {', '.join(f'{x:g}' for x in loads)} N): their numbers "
+                   "are in the table and the rules, but they are not the bearing's.")
     held = summary[summary["slip"] == "cage_slip_rate"].set_index("against")["verdict"].to_dict()
     verdicts = summary.set_index(["slip", "against"])["verdict"].to_dict()
     out.append(

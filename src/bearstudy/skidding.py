@@ -39,8 +39,24 @@ PUBLISHED = {
 
 
 def skidding_run(run: xr.Dataset) -> xr.Dataset:
-    """The scalars of one lubricated run that the study keeps."""
-    return run[[v for v in RUN_VARS if v in run]].load()
+    """The scalars of one lubricated run that the study keeps, and ``run_valid``: 0 where the run
+    fails a bound of the validity envelope (``validity = 'invalid'``, docs/model.md), else 1."""
+    out = run[[v for v in RUN_VARS if v in run]].load()
+    validity = run.attrs.get("validity", str(run["validity"].values) if "validity" in run else None)
+    if validity is not None:
+        valid = float(validity != "invalid")
+        out["run_valid"] = xr.Variable((), valid, {"units": "1", "long_name": (
+            "1 where the run stays inside the model's validity envelope, 0 where a bound fails")})
+    return out
+
+
+def invalid_cases(ds: xr.Dataset) -> list[dict[str, float]]:
+    """The grid points whose run fails a validity bound (``run_valid`` = 0)."""
+    if "run_valid" not in ds:
+        return []
+    da = ds["run_valid"].sel(variant=_variant(ds)) if "variant" in ds["run_valid"].dims else ds["run_valid"]
+    bad = da.where(da == 0).to_dataframe().dropna()
+    return [dict(zip(bad.index.names, map(float, k), strict=True)) for k in bad.index]
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
