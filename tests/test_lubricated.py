@@ -312,6 +312,10 @@ def test_skidding_rules_and_report_follow_the_published_signs():
     assert "1 of 27 runs fail a bound of the validity envelope" in "\n".join(skidding_section(ds, 9))
     import xarray as xr
 
+    # a grid too small for any trend (the tiny workflow's) still gets its section
+    small = ds.isel(speed=[1], oil_temperature=[0, 2], load=[0, 2])
+    assert S.line_rhos(small, "cage_slip_rate", "oil_temperature", "load") == {}
+    assert "undetermined" in "\n".join(skidding_section(small, 9))
     run = xr.Dataset({"film_min_loaded": ((), 1e-7)}, attrs={"validity": "invalid"})
     assert float(S.skidding_run(run)["run_valid"]) == 0.0
     run.attrs["validity"] = "warning"

@@ -94,8 +94,10 @@ def line_rhos(ds: xr.Dataset, metric: str, dim: str, by: str) -> dict[float, flo
     """The mean Spearman rho of ``metric`` against ``dim`` at each value of ``by`` (over the lines
     of the third dimension): where along ``by`` a trend holds and where not."""
     t = trends(ds, metric)
+    if t.empty or by not in t:  # fewer than 3 values along every dimension (the tiny config)
+        return {}
     t = t[t["against"] == dim]
-    if t.empty or by not in t:
+    if t.empty:
         return {}
     return {float(k): float(v) for k, v in t.groupby(by)["rho"].mean().items()}
 
