@@ -307,6 +307,9 @@ def skidding_section(ds: xr.Dataset, number: int) -> list[str]:
         "as n^2: the unloaded rollers' slip falls with speed, unlike the published one. With "
         "Parker's oil-air fraction (a jet-lubricated cavity) every slip stays below a percent, far "
         "below Guo & Keller's; an oil bath (`oil_fraction = 0.3`) gives several percent.")
+    if float(ds["load"].max()) < 1000.0:  # the safeguard's share was measured at 10 and 1000 N
+        out[-1] += "\n"
+        return out
     out.append(
         "- Which numbers are the physics': where the loaded contacts are heavy (1000 N and above in "
         "this grid) the cage slip is set by the traction's numerical compliance (`traction_relaxation`"
