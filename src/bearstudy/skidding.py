@@ -39,8 +39,24 @@ PUBLISHED = {
 
 
 def skidding_run(run: xr.Dataset) -> xr.Dataset:
-    """The scalars of one lubricated run that the study keeps."""
-    return run[[v for v in RUN_VARS if v in run]].load()
+    """The scalars of one lubricated run that the study keeps, and ``run_valid``: 0 where the run
+    fails a bound of the validity envelope (``validity = 'invalid'``, docs/model.md), else 1."""
+    out = run[[v for v in RUN_VARS if v in run]].load()
+    validity = run.attrs.get("validity", str(run["validity"].values) if "validity" in run else None)
+    if validity is not None:
+        valid = float(validity != "invalid")
+        out["run_valid"] = xr.Variable((), valid, {"units": "1", "long_name": (
+            "1 where the run stays inside the model's validity envelope, 0 where a bound fails")})
+    return out
+
+
+def invalid_cases(ds: xr.Dataset) -> list[dict[str, float]]:
+    """The grid points whose run fails a validity bound (``run_valid`` = 0)."""
+    if "run_valid" not in ds:
+        return []
+    da = ds["run_valid"].sel(variant=_variant(ds)) if "variant" in ds["run_valid"].dims else ds["run_valid"]
+    bad = da.where(da == 0).to_dataframe().dropna()
+    return [dict(zip(bad.index.names, map(float, k), strict=True)) for k in bad.index]
 
 
 def spearman(x: np.ndarray, y: np.ndarray) -> float:
@@ -72,6 +88,18 @@ def trends(ds: xr.Dataset, metric: str = "cage_slip_rate") -> pd.DataFrame:
             rows.append({"metric": metric, "against": dim, **fixed, "rho": rho, "published sign": sign,
                          "min [%]": float(np.nanmin(line)), "max [%]": float(np.nanmax(line))})
     return pd.DataFrame(rows)
+
+
+def line_rhos(ds: xr.Dataset, metric: str, dim: str, by: str) -> dict[float, float]:
+    """The mean Spearman rho of ``metric`` against ``dim`` at each value of ``by`` (over the lines
+    of the third dimension): where along ``by`` a trend holds and where not."""
+    t = trends(ds, metric)
+    if t.empty or by not in t:  # fewer than 3 values along every dimension (the tiny config)
+        return {}
+    t = t[t["against"] == dim]
+    if t.empty:
+        return {}
+    return {float(k): float(v) for k, v in t.groupby(by)["rho"].mean().items()}
 
 
 def summary(ds: xr.Dataset) -> pd.DataFrame:
