@@ -43,6 +43,8 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
+from . import jitcache  # noqa: F401  (Numba's cache directory, before any cached function)
+
 
 @intrinsic
 def _bits(typingctx, x):

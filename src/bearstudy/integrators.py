@@ -31,6 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, types
 
+from . import jitcache  # noqa: F401  (Numba's cache directory, before any cached function)
+
 # Every RHS has this signature.  The integrators take it as a first-class function type (a
 # function pointer): a dispatcher passed by value would be typed by its identity and stop
 # numba's on-disk cache ("dynamic globals"); with explicit types the solver caches once for

@@ -52,6 +52,7 @@ from numba import carray, njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from . import jitcache  # noqa: F401  (Numba's cache directory, before any cached function)
 from . import laws as L
 from .elementary import sincos
 from .integrators import RHS_SIG
@@ -413,6 +414,32 @@ def _stack_block(typingctx):
 
 
 @njit(cache=True, inline="always")
+def _rings(t, y, p, dydt, Z, nq, extras, sum_xi, sum_yi, sum_c, sum_xo, sum_yo, sum_xc, sum_yc):
+    """The accelerations of the inner ring (Eq 25), the cage (Eq 27), the outer ring and pedestal
+    (Eq 28) and, with the cage body, of the cage centre, from the rollers' sums, into ``dydt``."""
+    g = p[P_G]
+    if extras and p[P_LUB] != 0.0 and p[P_LAND_FILM] == 0.0:  # the guiding land in the oil-air mixture
+        sum_c -= L.cage_drag(y[nq + 3 * Z + 2], p[P_CAGE_DRAG])
+    ring_g = p[P_RING_G] * g
+    F = load_force(t, p)  # Eq 26
+    if p[P_UNBALANCE] != 0.0:  # a rotating unbalance m_u e omega^2 (docs/model.md, loads)
+        f_u = p[P_UNBALANCE] * p[P_OMEGA] * p[P_OMEGA]
+        sum_xi += f_u * math.cos(p[P_OMEGA] * t)
+        sum_yi += f_u * math.sin(p[P_OMEGA] * t)
+    dydt[nq + 3 * Z] = sum_xi / p[P_MIN]  # Eq 25
+    dydt[nq + 3 * Z + 1] = (sum_yi - F) / p[P_MIN] - ring_g
+    dydt[nq + 3 * Z + 2] = sum_c / p[P_IC]  # Eq 27
+    x_o = y[3 * Z + 3]
+    y_o = y[3 * Z + 4]
+    v_xo = y[nq + 3 * Z + 3]
+    v_yo = y[nq + 3 * Z + 4]
+    dydt[nq + 3 * Z + 3] = (sum_xo - p[P_C] * v_xo - p[P_K] * x_o) / p[P_MOUT]  # Eq 28
+    dydt[nq + 3 * Z + 4] = (sum_yo - p[P_C] * v_yo - p[P_K] * y_o) / p[P_MOUT] - ring_g
+    if extras and p[P_CAGE_BODY] != 0.0:  # the cage centre (docs/model.md, cage body)
+        _cage_centre(y, p, Z, nq, sum_xc, sum_yc, dydt)
+
+
+@njit(cache=True, inline="always")
 def _rhs(t, y, p, dydt, defect, extras):
     """Body of ``rhs``, with the flags of ``_roller`` as constants.
 
@@ -490,25 +517,7 @@ def _rhs(t, y, p, dydt, defect, extras):
             sum_yo += f_yo[k]
             sum_xc += f_xc[k]
             sum_yc += f_yc[k]
-    if extras and p[P_LUB] != 0.0 and p[P_LAND_FILM] == 0.0:  # the guiding land in the oil-air mixture
-        sum_c -= L.cage_drag(y[nq + 3 * Z + 2], p[P_CAGE_DRAG])
-    ring_g = p[P_RING_G] * g
-    F = load_force(t, p)  # Eq 26
-    if p[P_UNBALANCE] != 0.0:  # a rotating unbalance m_u e omega^2 (docs/model.md, loads)
-        f_u = p[P_UNBALANCE] * p[P_OMEGA] * p[P_OMEGA]
-        sum_xi += f_u * math.cos(p[P_OMEGA] * t)
-        sum_yi += f_u * math.sin(p[P_OMEGA] * t)
-    dydt[nq + 3 * Z] = sum_xi / p[P_MIN]  # Eq 25
-    dydt[nq + 3 * Z + 1] = (sum_yi - F) / p[P_MIN] - ring_g
-    dydt[nq + 3 * Z + 2] = sum_c / p[P_IC]  # Eq 27
-    x_o = y[3 * Z + 3]
-    y_o = y[3 * Z + 4]
-    v_xo = y[nq + 3 * Z + 3]
-    v_yo = y[nq + 3 * Z + 4]
-    dydt[nq + 3 * Z + 3] = (sum_xo - p[P_C] * v_xo - p[P_K] * x_o) / p[P_MOUT]  # Eq 28
-    dydt[nq + 3 * Z + 4] = (sum_yo - p[P_C] * v_yo - p[P_K] * y_o) / p[P_MOUT] - ring_g
-    if extras and p[P_CAGE_BODY] != 0.0:  # the cage centre (docs/model.md, cage body)
-        _cage_centre(y, p, Z, nq, sum_xc, sum_yc, dydt)
+    _rings(t, y, p, dydt, Z, nq, extras, sum_xi, sum_yi, sum_c, sum_xo, sum_yo, sum_xc, sum_yc)
 
 
 @njit(cache=True, inline="always")

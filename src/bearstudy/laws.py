@@ -21,6 +21,7 @@ import math
 
 from numba import njit
 
+from . import jitcache  # noqa: F401  (Numba's cache directory, before any cached function)
 from .elementary import pow109, root9, sqrt
 
 EXP = 10.0 / 9.0  # Hertz line-contact load exponent, Eq 16 and Eq 22
