@@ -245,3 +245,15 @@ def aggregate_ensemble(specs: Sequence[Mapping[str, Any]], inputs: Sequence[str]
         ds = aggregate_ensembles(study, dict(zip(study.cases, inputs, strict=True)), window, signals, claim)
         log.info("dimensions %s", dict(ds.sizes))
         timed_write(ds, output)
+
+
+def aggregate_ensemble_under(specs: Sequence[Mapping[str, Any]], inputs: Sequence[str], output: str,
+                             window: float, log_path: str | None = None,
+                             claim: Sequence[float] | None = None) -> None:
+    """The ensembles under the holding cases (Tables 2-3, gravity) -> results/ensemble_under.zarr,
+    with the inner ring's signals (``ablation.UNDER_SIGNALS``)."""
+    from .ablation import UNDER_SIGNALS
+    from .ensemble import ENSEMBLE_UNDER
+
+    aggregate_ensemble(specs, inputs, output, window, log_path, study_name=ENSEMBLE_UNDER,
+                       signals=UNDER_SIGNALS, claim=claim)
