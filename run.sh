@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # One entry point that sets up what it needs (a .venv beside this file) and runs a job.
 #   bash run.sh reproduce   the paper's figures, tables and report: snakemake -j2 from config.yaml
-#   bash run.sh test        lint + the test suite, the tiny workflow end to end included
+#   bash run.sh test        lint + the test suite, the tiny workflow end to end included, on
+#                           every core (pytest-xdist -n auto; `bash run.sh test -n 0` runs serially)
 #   bash run.sh bench       the speed, convergence and pipeline benchmarks
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -20,7 +21,9 @@ shift || true
 case "$job" in
   test)
     .venv/bin/ruff check src tests benchmarks workflow
-    .venv/bin/python -m pytest "$@"
+    # one worker per core; the tests that use the tiny workflow's run share one worker (the
+    # xdist group "tiny", tests/conftest.py), so the workflow runs once
+    .venv/bin/python -m pytest -n auto --dist loadgroup "$@"
     ;;
   reproduce)
     PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake -j"${JOBS:-2}" "$@"

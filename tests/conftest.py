@@ -1,4 +1,8 @@
-"""Shared fixtures: one run of the whole workflow on the tiny config (.test/config.yaml)."""
+"""Shared fixtures: one run of the whole workflow on the tiny config (.test/config.yaml).
+
+Under pytest-xdist (`bash run.sh test` runs `-n auto --dist loadgroup`), every test that uses
+`tiny_run` goes to one worker (xdist group "tiny"), so that the workflow runs once per session
+and the tests that run Snakemake in its directory run one after another, in file order."""
 
 from __future__ import annotations
 
@@ -35,6 +39,13 @@ def snakemake(workdir: Path, *args: str, config: str = ".test/config.yaml", chec
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc
+
+
+@pytest.hookimpl(tryfirst=True)  # before xdist's own hook reads the groups
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if "tiny_run" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("tiny"))
 
 
 @pytest.fixture(scope="session")
