@@ -144,12 +144,14 @@ def test_energy_conserved_without_rotation_friction_and_damping():
 def test_energy_balance_with_rotation(outer_contact, closes):
     """With rotation, friction and damping: E(t) - E(0) = work of the non-potential terms, for
     the consistent Eq 24.  Eq 24 as printed (Gamma_o = d_j) makes the outer contact force act on
-    the ring without a potential: the balance does not close (docs/model.md (d))."""
+    the ring without a potential: the balance does not close (docs/model.md (d)).  0.1 ms (4400
+    steps of the NumPy reference, ~5 s; 1 ms took 100-300 s, its step count growing faster than
+    the time): the consistent balance closes to 2e-9 of the change, the printed one misses by 21 %."""
     P = Params(outer_contact=outer_contact, load_mode="constant", load=50.0)
     y0 = equilibrium_state(P)
     y0[3 * Z + 1] -= 2e-8  # start off equilibrium so that every term works
     y0[NQ:NQ + Z] *= 0.999
-    E0, E1, W = energy_run(P, y0, 1e-3)
+    E0, E1, W = energy_run(P, y0, 1e-4)
     change = abs(E1 - E0)
     residual = abs(E1 - E0 - W)
     assert change > 1e-7  # the energy really changes
