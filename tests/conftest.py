@@ -52,5 +52,7 @@ def pytest_collection_modifyitems(config, items):
 def tiny_run(tmp_path_factory) -> Path:
     """The workflow run end to end, at -j2, on the tiny config; returns its directory."""
     work = copy_workflow(tmp_path_factory.mktemp("workflow"))
-    snakemake(work, "-j2")
+    # ~3 min on 2 quiet cores; the limit (a hang, not a speed target) leaves room for a loaded
+    # machine and the other xdist worker (600 s was seen exceeded at load 6)
+    snakemake(work, "-j2", timeout=1500)
     return work
