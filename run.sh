@@ -21,9 +21,9 @@ shift || true
 case "$job" in
   test)
     .venv/bin/ruff check src tests benchmarks workflow
-    # one worker per core; the tests that use the tiny workflow's run share one worker (the
-    # xdist group "tiny", tests/conftest.py), so the workflow runs once
-    .venv/bin/python -m pytest -n auto --dist loadgroup "$@"
+    # one worker per core, each test file on one worker (its module fixtures computed once); the
+    # workers share one run of the tiny workflow (tests/conftest.py)
+    .venv/bin/python -m pytest -n auto --dist loadfile "$@"
     ;;
   reproduce)
     PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake -j"${JOBS:-2}" "$@"

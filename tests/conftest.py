@@ -1,11 +1,14 @@
 """Shared fixtures: one run of the whole workflow on the tiny config (.test/config.yaml).
 
-Under pytest-xdist (`bash run.sh test` runs `-n auto --dist loadgroup`), every test that uses
-`tiny_run` goes to one worker (xdist group "tiny"), so that the workflow runs once per session
-and the tests that run Snakemake in its directory run one after another, in file order."""
+Under pytest-xdist (`bash run.sh test` runs `-n auto --dist loadfile`) the workers share that
+run: the first worker that needs it runs it, under a file lock in the session's common temporary
+folder; the others wait for it and reuse it.  (xdist's `--dist loadgroup` would keep these tests
+on one worker, but with pytest 9.2 it silently stops grouping: pytest-xdist issue 1386.)  The
+tests that use it only read it or work on copies of it."""
 
 from __future__ import annotations
 
+import fcntl
 import os
 import shutil
 import subprocess
@@ -41,18 +44,26 @@ def snakemake(workdir: Path, *args: str, config: str = ".test/config.yaml", chec
     return proc
 
 
-@pytest.hookimpl(tryfirst=True)  # before xdist's own hook reads the groups
-def pytest_collection_modifyitems(config, items):
-    for item in items:
-        if "tiny_run" in getattr(item, "fixturenames", ()):
-            item.add_marker(pytest.mark.xdist_group("tiny"))
-
-
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory) -> Path:
-    """The workflow run end to end, at -j2, on the tiny config; returns its directory."""
-    work = copy_workflow(tmp_path_factory.mktemp("workflow"))
-    # ~3 min on 2 quiet cores; the limit (a hang, not a speed target) leaves room for a loaded
-    # machine and the other xdist worker (600 s was seen exceeded at load 6)
-    snakemake(work, "-j2", timeout=1500)
+    """The workflow run end to end, at -j2, on the tiny config; returns its directory (one run
+    per session, shared by the xdist workers)."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the session's folder, above each worker's popen-gwN
+    work, done, failed = root / "tiny_workflow", root / "tiny_workflow.done", root / "tiny_workflow.failed"
+    with open(root / "tiny_workflow.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also on an error
+        if failed.exists():
+            raise AssertionError(f"the tiny workflow failed in another worker:\n{failed.read_text()}")
+        if not done.exists():
+            try:
+                copy_workflow(work)
+                # ~3 min on 2 quiet cores; the limit (a hang, not a speed target) leaves room for
+                # a loaded machine and the other xdist worker (600 s was seen exceeded at load 6)
+                snakemake(work, "-j2", timeout=1500)
+            except BaseException as err:
+                failed.write_text(f"{type(err).__name__}: {err}")
+                raise
+            done.touch()
     return work

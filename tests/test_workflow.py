@@ -195,13 +195,14 @@ def test_default_model_fault_fails_its_job_and_leaves_no_output(tmp_path):
     assert "SimulationError" in log and "step budget" in log and "t = " in log
 
 
-def test_snakemake_html_report(tiny_run):
+def test_snakemake_html_report(tiny_run, tmp_path):
     """Figures and tables grouped by paper section (numbered categories, in order), none under
-    'Other', one caption each."""
+    'Other', one caption each.  Written outside the shared run, which other tests (test_slurm)
+    compare file by file."""
     from bearstudy import registry
 
-    proc = snakemake(tiny_run, "--report", "results/report.html")
-    html = (tiny_run / "results" / "report.html").read_text(errors="replace")
+    proc = snakemake(tiny_run, "--report", str(tmp_path / "report.html"))
+    html = (tmp_path / "report.html").read_text(errors="replace")
     assert proc.returncode == 0 and "fig6.png" in html
     categories = json.loads(re.search(r"categories = (\{.*?\});", html).group(1))
     assert "Other" not in categories
