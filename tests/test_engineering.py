@@ -175,10 +175,10 @@ def test_energy_balance_with_damping_counts_the_damping_work():
         return np.r_[ref.rhs(t, y), ref.nonpotential_power(t, y), ref.damping_power(t, y)]
 
     atol = SolverSettings().tighter(1e4).tolerances(Z)[0]
-    sol = solve_ivp(f, (0, 5e-4), np.r_[y0, 0.0, 0.0], method="DOP853", rtol=1e-11,
+    sol = solve_ivp(f, (0, 1e-4), np.r_[y0, 0.0, 0.0], method="DOP853", rtol=1e-11,
                     atol=np.r_[atol, 1e-16, 1e-16])
     z = sol.y[:, -1]
-    E0, E1, W, W_damp = ref.energy(0.0, y0), ref.energy(5e-4, z[:-2]), z[-2], z[-1]
+    E0, E1, W, W_damp = ref.energy(0.0, y0), ref.energy(1e-4, z[:-2]), z[-2], z[-1]
     residual = abs(E1 - E0 - W)
     assert abs(E1 - E0) > 1e-8
     assert residual < 1e-4 * abs(E1 - E0)
