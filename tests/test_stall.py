@@ -98,10 +98,20 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory):
+    """The kernels and the solver compiled into Numba's cache by a short CLI run first: with a
+    cold cache (a fresh clone) the first run compiles for minutes, and a Ctrl-C that lands during
+    the compilation is only acted on once the integration starts."""
+    out = tmp_path_factory.mktemp("warm") / "run.zarr"
+    subprocess.run([sys.executable, "-m", "bearstudy", "simulate", "--duration", "0.001", "--settle", "0",
+                    "--no-progress", "--out", str(out)], check=True, capture_output=True, timeout=1800)
+
+
 # tiny steps: a budget that fits them (else the run is refused before it starts, issue 21)
 @pytest.mark.parametrize("extra", [[], ["--max-step", "1e-9", "--max-steps", "100000000000"]],
                          ids=["default", "tiny_steps"])
-def test_ctrl_c_stops_a_run_with_exit_130_and_writes_nothing(tmp_path, extra):
+def test_ctrl_c_stops_a_run_with_exit_130_and_writes_nothing(tmp_path, extra, compiled):
     out = tmp_path / "run.zarr"
     proc = subprocess.Popen([sys.executable, "-c", _WATCHED_CLI, "simulate", "--duration", "100",
                              "--settle", "0", "--no-progress", "--out", str(out), *extra],

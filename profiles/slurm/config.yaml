@@ -59,7 +59,10 @@ set-resources:
     # members of 30 ms).  A site that runs issue 20's ensembles sets cpus_per_task: 8 here (and
     # mem_mb: members x one case's) and a runtime of its members / CPUs x one case's.
     runtime: 30
-slurm-array-jobs: "simulate_case,simulate_ablation_case,simulate_resolution_case,simulate_under_case,simulate_ensemble_case"
+  simulate_ensemble_under_case:
+    # one grid point's ensemble under a holding case (config `ensemble.under`, issue 20): as above
+    runtime: 30
+slurm-array-jobs: "simulate_case,simulate_ablation_case,simulate_resolution_case,simulate_under_case,simulate_ensemble_case,simulate_ensemble_under_case"
 # Job status: `squeue` works on every cluster, with or without an accounting database
 # (slurmdbd), as long as SLURM keeps finished jobs listed for MinJobAge (default 300 s) seconds.
 # `sacct` (the plugin's default whenever the binary is installed) sees no job at all where no

@@ -147,6 +147,7 @@ properties:
           cases: {type: array, items: {type: string}, minItems: 1, description: "names of cases to run under (default every case)"}
           grids:
             type: object
+            description: "the grids run under every case: Table 2's m_out, Table 3's m_in, Sect 4.1's gravity"
             additionalProperties: false
             properties:
               m_out: {type: [array, "null"], items: {type: number}, minItems: 1, description: "Table 2's masses [kg] (null: not run)"}
