@@ -37,8 +37,6 @@ docs/reproduction.md ("RHS cost") shows what this moves in a run.
 
 from __future__ import annotations
 
-import math
-
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
@@ -84,6 +82,32 @@ def sqrt(typingctx, x):
     return types.float64(types.float64), codegen
 
 
+@intrinsic
+def floor(typingctx, x):
+    """floor(x) as a float64 (``llvm.floor``: one ``vroundpd`` for 4 lanes).  Numba's ``math.floor``
+    returns an int64, and AVX2 has no packed float64 <-> int64 conversion, so each lane of a
+    vectorised loop went through the scalar unit and back (issue 23).  Exact, like ``math.floor``."""
+    if not isinstance(x, types.Float):
+        return None
+
+    def codegen(context, builder, signature, args):
+        fn = builder.module.declare_intrinsic("llvm.floor", [ir.DoubleType()])
+        return builder.call(fn, args)
+
+    return types.float64(types.float64), codegen
+
+
+_TWO52 = 2.0**52
+_TWO52_BITS = 0x4330000000000000
+
+
+@njit(cache=True, inline="always")
+def as_float(i):
+    """float(i), exactly, for 0 <= i < 2^52, by integer and float adds that vectorise (the bits of
+    2^52 + i, less 2^52): the roller index in the roller loop, without a scalar conversion."""
+    return _from_bits(i | _TWO52_BITS) - _TWO52
+
+
 _MANTISSA = 0x000FFFFFFFFFFFFF
 _EXP_ONE = 1023
 # x below 2^-900 is scaled by 2^(9 * 20) first (subnormal inputs have no implicit bit)
@@ -97,16 +121,13 @@ _R3, _R4, _R5 = 0.009590638524172196, -0.005180992184131452, 0.00276517966496369
 
 @njit(cache=True, inline="always")
 def _root9_of_2r(r):
-    """2^(r/9) for r = 0 .. 8, by selects (a table lookup would stop the vectoriser)."""
-    v = 1.0
-    v = 1.080059738892306 if r == 1 else v
-    v = 1.1665290395761165 if r == 2 else v
-    v = 1.2599210498948732 if r == 3 else v
-    v = 1.360790000174377 if r == 4 else v
-    v = 1.4697344922755988 if r == 5 else v
-    v = 1.5874010519681994 if r == 6 else v
-    v = 1.7144879657061456 if r == 7 else v
-    return 1.8517494245745807 if r == 8 else v
+    """2^(r/9) for r = 0 .. 8, by binary powering of r's bits with selects (a table lookup would
+    stop the vectoriser; one select per bit, not one per value).  It only starts Halley's step,
+    so its rounding (<= 2 ulp) does not reach root9's result beyond the last operations'."""
+    v = 1.080059738892306 if (r & 1) != 0 else 1.0  # 2^(1/9)
+    v = v * (1.1665290395761165 if (r & 2) != 0 else 1.0)  # 2^(2/9)
+    v = v * (1.360790000174377 if (r & 4) != 0 else 1.0)  # 2^(4/9)
+    return v * (1.8517494245745807 if (r & 8) != 0 else 1.0)  # 2^(8/9)
 
 
 @njit(cache=True, inline="always")
@@ -153,7 +174,7 @@ _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.1359
 @njit(cache=True, inline="always")
 def sincos(x):
     """(sin x, cos x) without a call into libm: see the module's table."""
-    n = math.floor(x * _INV_PIO2 + 0.5)
+    n = floor(x * _INV_PIO2 + 0.5)  # a float: no scalar conversion in a vectorised loop
     r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_2T  # x - n pi/2, |r| <= pi/4
     z = r * r
     sin_r = r + (z * r) * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
@@ -161,7 +182,7 @@ def sincos(x):
     w = 1.0 - hz
     poly = z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
     cos_r = w + (((1.0 - w) - hz) + poly)  # fdlibm's compensated 1 - r^2/2
-    k = n - 4.0 * math.floor(0.25 * n)  # quadrant 0 .. 3
+    k = n - 4.0 * floor(0.25 * n)  # quadrant 0 .. 3
     odd = (k == 1.0) | (k == 3.0)
     a = cos_r if odd else sin_r
     c = sin_r if odd else cos_r

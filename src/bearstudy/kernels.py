@@ -54,7 +54,7 @@ from numba.extending import intrinsic
 
 from . import jitcache  # noqa: F401  (Numba's cache directory, before any cached function)
 from . import laws as L
-from .elementary import sincos
+from .elementary import as_float, sincos
 from .integrators import RHS_SIG
 
 # ---------------------------------------------------------------- parameter vector layout
@@ -342,7 +342,7 @@ def _roller(j, t, y, p, Z, nq, defect=True, extras=True):
     local defect), ``extras`` (the cage body, the pocket clearance and the lubricated contacts);
     with True the values in ``p`` decide, as always.  sin and cos of Eq 5's angle by
     ``elementary.sincos`` (no libm call, within 2 ulp)."""
-    base = 2.0 * math.pi * j / Z
+    base = 2.0 * math.pi * as_float(j) / as_float(Z)  # = 2 pi j / Z exactly as before
     w = y[Z + j]
     w_dot = y[nq + Z + j]
     # Eq 5 as printed (current speed times t), or with the integrated revolution angle
@@ -455,6 +455,10 @@ def _rhs(t, y, p, dydt, defect, extras):
     r_m = p[P_RM]
     mu_c = p[P_MUC]
     g = p[P_G]
+    # reciprocals once per call: a multiplication in the roller loop instead of a division
+    spin_per_force = r_r / p[P_JR]
+    inv_mrm = 1.0 / (m * r_m)
+    inv_m = 1.0 / m
     for i in range(nq):
         dydt[i] = y[nq + i]
     a_spin = carray(_stack_block(), BLOCK)  # the rollers' accelerations (Eq 1, 2, 3), copied to
@@ -485,11 +489,11 @@ def _rhs(t, y, p, dydt, defect, extras):
             w_dot = y[nq + Z + j]
             F_m = m * r_m * w_dot * w_dot  # Eq 6
             # Eq 1: J eta'' = (F_i + F_o - F_fc - F_rc) r_r, J = m r_r^2 (paper) or m r_r^2 / 2
-            a_spin[k] = (F_i + F_o - F_fc - F_rc) * r_r / p[P_JR]
+            a_spin[k] = (F_i + F_o - F_fc - F_rc) * spin_per_force
             # Eq 2
-            a_rev[k] = (F_i - F_o - m * g * cb - P_fc + P_rc) / (m * r_m)
+            a_rev[k] = (F_i - F_o - m * g * cb - P_fc + P_rc) * inv_mrm
             # Eq 3
-            a_rad[k] = (P_i - P_o - m * g * sb - F_fc + F_rc + F_m - P_cr) / m
+            a_rad[k] = (P_i - P_o - m * g * sb - F_fc + F_rc + F_m - P_cr) * inv_m
             f_xi[k] = -P_i * cb + F_i * sb  # Eq 25
             f_yi[k] = -P_i * sb - F_i * cb
             f_c[k] = (P_fc - P_rc) * r_m  # Eq 27
@@ -500,7 +504,7 @@ def _rhs(t, y, p, dydt, defect, extras):
             f_yc[k] = (P_fc - P_rc) * cb + (F_fc - F_rc) * sb + P_cr * sb
             if extras and p[P_LUB] != 0.0:  # rolling forces (each against the rolling on its ring), drag
                 F_Ri, F_Ro, F_D = lubricated_drag(j, y, p, Z, nq, P_i, P_o)
-                a_rev[k] += (F_Ri - F_Ro - F_D) / (m * r_m)
+                a_rev[k] += (F_Ri - F_Ro - F_D) * inv_mrm
                 f_xi[k] += F_Ri * sb  # the inner ring: -F_Ri e_t, a resisting torque on the shaft
                 f_yi[k] -= F_Ri * cb
                 f_xo[k] -= F_Ro * sb  # the outer ring: +F_Ro e_t, dragged along

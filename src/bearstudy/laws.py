@@ -53,8 +53,10 @@ def damped_hertz(k, gap, rate, zeta, mass):
     g = gap if gap > 0.0 else 1.0  # any positive value: the result is 0 below
     root = root9(g)
     elastic = k * (g * root)  # = k pow109(g), as in ``hertz``
-    k_t = EXP * k * root
-    total = elastic + 2.0 * zeta * sqrt(k_t * mass) * rate
+    # c = 2 zeta sqrt(k_t m) = [2 zeta sqrt((10/9) k m)] sqrt(Gamma^(1/9)): the bracket is
+    # loop-invariant in the RHS
+    c = (2.0 * zeta * sqrt(EXP * k * mass)) * sqrt(root)
+    total = elastic + c * rate
     total = total if total > 0.0 else 0.0
     total = elastic if zeta == 0.0 else total
     return total if gap > 0.0 else 0.0
@@ -69,7 +71,8 @@ def traction(dv, P, mu_max, v_sat, fsign):
     (docs/model.md (c)); -1 is the sign as printed.
     """
     adv = abs(dv)
-    mu = mu_max * adv / v_sat if adv < v_sat else mu_max  # Eq 15, Eq 21
+    # Eq 15, Eq 21; the slope mu_max / v_sat is loop-invariant in the RHS (one division per call)
+    mu = (mu_max / v_sat) * adv if adv < v_sat else mu_max
     force = fsign * mu * P
     force = -force if dv < 0.0 else force  # selects, not branches: the roller loop vectorises
     return force if dv != 0.0 else 0.0
