@@ -6,6 +6,10 @@ from vectorising the loop over the rollers, and ``pow`` is a general function pa
 generality the model does not need.  The functions here use only +, -, *, /, floor, selects and
 bit operations on the float64 representation, inline, so that the loop over the rollers compiles
 to AVX2 code (4 rollers per instruction) without any vector math library (SVML is not needed).
+``root9``, ``pow109`` and ``sincos`` are emitted as LLVM IR in place (Numba intrinsics built by
+``_root9_ir`` and ``_sincos_ir``), not as Numba functions that Numba's front end inlines at each
+call: the same operations in the same order (bit for bit the same results as the Numba-Python
+form they replace, checked on 2e6 inputs each), and the RHS compiles in 0.7x the time.
 
 | function | what | accuracy (``tests/test_elementary.py``, against 80-bit long double) |
 |---|---|---|
@@ -119,43 +123,100 @@ _R0, _R1, _R2 = 1.046081179422825, 0.07748903264849076, -0.022906906126786163
 _R3, _R4, _R5 = 0.009590638524172196, -0.005180992184131452, 0.002765179664963698
 
 
-@njit(cache=True, inline="always")
-def _root9_of_2r(r):
+_F64 = ir.DoubleType()
+_I64 = ir.IntType(64)
+
+
+def _f(v):
+    return ir.Constant(_F64, v)
+
+
+def _i(v):
+    return ir.Constant(_I64, v)
+
+
+def _poly(builder, s, coefs):
+    """c0 + s (c1 + s (c2 + ...)), innermost first: the order of the nested Python expression."""
+    acc = _f(coefs[-1])
+    for c in reversed(coefs[:-1]):
+        acc = builder.fadd(_f(c), builder.fmul(s, acc))
+    return acc
+
+
+def _root9_of_2r(builder, r):
     """2^(r/9) for r = 0 .. 8, by binary powering of r's bits with selects (a table lookup would
     stop the vectoriser; one select per bit, not one per value).  It only starts Halley's step,
     so its rounding (<= 2 ulp) does not reach root9's result beyond the last operations'."""
-    v = 1.080059738892306 if (r & 1) != 0 else 1.0  # 2^(1/9)
-    v = v * (1.1665290395761165 if (r & 2) != 0 else 1.0)  # 2^(2/9)
-    v = v * (1.360790000174377 if (r & 4) != 0 else 1.0)  # 2^(4/9)
-    return v * (1.8517494245745807 if (r & 8) != 0 else 1.0)  # 2^(8/9)
+    v = None
+    for bit, c in ((1, 1.080059738892306), (2, 1.1665290395761165), (4, 1.360790000174377),
+                   (8, 1.8517494245745807)):  # 2^(1/9), 2^(2/9), 2^(4/9), 2^(8/9)
+        on = builder.icmp_signed("!=", builder.and_(r, _i(bit)), _i(0))
+        factor = builder.select(on, _f(c), _f(1.0))
+        v = factor if v is None else builder.fmul(v, factor)
+    return v
 
 
+def _root9_ir(builder, x):
+    """The IR of x^(1/9) (module table): every operation in the order of the formula below."""
+    tiny = builder.fcmp_ordered("<", x, _f(_TINY))
+    xs = builder.select(tiny, builder.fmul(x, _f(_UP)), x)
+    b = builder.bitcast(xs, _I64)
+    e = builder.sub(builder.ashr(b, _i(52)), _i(_EXP_ONE))  # xs = 2^e m, m in [1, 2)
+    # q = floor(e / 9): exact for 0 <= e + 1026 < 3640;  r = e - 9 q = 0 .. 8
+    q = builder.sub(builder.ashr(builder.mul(builder.add(e, _i(9 * 114)), _i(7282)), _i(16)), _i(114))
+    r = builder.sub(e, builder.mul(_i(9), q))
+    frac = builder.and_(b, _i(_MANTISSA))
+    m = builder.bitcast(builder.or_(frac, _i(_EXP_ONE << 52)), _F64)
+    u = builder.bitcast(builder.or_(frac, builder.shl(builder.add(r, _i(_EXP_ONE)), _i(52))), _F64)  # 2^r m
+    s = builder.fsub(m, _f(1.5))
+    y = builder.fmul(_root9_of_2r(builder, r), _poly(builder, s, (_R0, _R1, _R2, _R3, _R4, _R5)))
+    y2 = builder.fmul(y, y)
+    y4 = builder.fmul(y2, y2)
+    y9 = builder.fmul(builder.fmul(y4, y4), y)
+    # Halley's step for y^9 = u: y + y (u - y^9) / (5 y^9 + 4 u)
+    num = builder.fmul(y, builder.fsub(u, y9))
+    den = builder.fadd(builder.fmul(_f(5.0), y9), builder.fmul(_f(4.0), u))
+    y = builder.fadd(y, builder.fdiv(num, den))
+    scale = builder.bitcast(builder.shl(builder.add(q, _i(_EXP_ONE)), _i(52)), _F64)  # 2^q, exactly
+    root = builder.fmul(y, scale)
+    return builder.select(tiny, builder.fmul(root, _f(_DOWN)), root)
+
+
+@intrinsic
+def _root9(typingctx, x):
+    if not isinstance(x, types.Float):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return _root9_ir(builder, args[0])
+
+    return types.float64(types.float64), codegen
+
+
+@intrinsic
+def _pow109(typingctx, x):
+    if not isinstance(x, types.Float):
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.fmul(args[0], _root9_ir(builder, args[0]))
+
+    return types.float64(types.float64), codegen
+
+
+# root9 and pow109 are LLVM IR emitted in place (intrinsics), not Numba functions inlined by
+# Numba's front end: the same operations, compiled in a fraction of the time (docs/reproduction.md,
+# "Compile time"); these one-line wrappers let Python call them too.
 @njit(cache=True, inline="always")
 def root9(x):
     """x^(1/9) for x > 0 (finite or inf), without ``pow``: see the module's table."""
-    tiny = x < _TINY
-    xs = x * _UP if tiny else x
-    b = _bits(xs)
-    e = (b >> 52) - _EXP_ONE  # xs = 2^e m, m in [1, 2); e >= -900 - 1 + 180
-    q = (((e + 9 * 114) * 7282) >> 16) - 114  # floor(e / 9): exact for 0 <= e + 1026 < 3640
-    r = e - 9 * q  # 0 .. 8
-    frac = b & _MANTISSA
-    m = _from_bits(frac | (_EXP_ONE << 52))
-    u = _from_bits(frac | ((r + _EXP_ONE) << 52))  # 2^r m, exactly
-    s = m - 1.5
-    y = _root9_of_2r(r) * (_R0 + s * (_R1 + s * (_R2 + s * (_R3 + s * (_R4 + s * _R5)))))
-    y2 = y * y
-    y4 = y2 * y2
-    y9 = y4 * y4 * y
-    y = y + y * (u - y9) / (5.0 * y9 + 4.0 * u)  # Halley's step for y^9 = u
-    root = y * _from_bits((q + _EXP_ONE) << 52)  # times 2^q, exactly
-    return root * _DOWN if tiny else root
+    return _root9(x)
 
 
 @njit(cache=True, inline="always")
 def pow109(x):
     """x^(10/9) = x x^(1/9) for x > 0 (the Hertz line-contact exponent, Eq 16, Eq 22)."""
-    return x * root9(x)
+    return _pow109(x)
 
 
 # Cody-Waite reduction by pi/2 (fdlibm e_rem_pio2.c): PIO2_1 and PIO2_2 have 33 bits
@@ -171,21 +232,50 @@ _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
 
 
+def _sincos_ir(builder, x):
+    """The IR of (sin x, cos x) (module table), in the order of the formulas in the comments."""
+    floor_fn = builder.module.declare_intrinsic("llvm.floor", [_F64])
+    n = builder.call(floor_fn, [builder.fadd(builder.fmul(x, _f(_INV_PIO2)), _f(0.5))])
+    # r = ((x - n PIO2_1) - n PIO2_2) - n PIO2_2T = x - n pi/2, |r| <= pi/4
+    r = builder.fsub(x, builder.fmul(n, _f(_PIO2_1)))
+    r = builder.fsub(r, builder.fmul(n, _f(_PIO2_2)))
+    r = builder.fsub(r, builder.fmul(n, _f(_PIO2_2T)))
+    z = builder.fmul(r, r)
+    # sin r = r + (z r) (S1 + z (S2 + ...))
+    sin_r = builder.fadd(r, builder.fmul(builder.fmul(z, r),
+                                         _poly(builder, z, (_S1, _S2, _S3, _S4, _S5, _S6))))
+    # cos r = w + (((1 - w) - hz) + (z z) (C1 + z (C2 + ...))), hz = z / 2, w = 1 - hz
+    hz = builder.fmul(_f(0.5), z)
+    w = builder.fsub(_f(1.0), hz)
+    poly = builder.fmul(builder.fmul(z, z), _poly(builder, z, (_C1, _C2, _C3, _C4, _C5, _C6)))
+    cos_r = builder.fadd(w, builder.fadd(builder.fsub(builder.fsub(_f(1.0), w), hz), poly))
+    # the quadrant k = n - 4 floor(n / 4) = 0 .. 3, by selects
+    k = builder.fsub(n, builder.fmul(_f(4.0), builder.call(floor_fn, [builder.fmul(_f(0.25), n)])))
+
+    def eq(v):
+        return builder.fcmp_ordered("==", k, _f(v))
+
+    odd = builder.or_(eq(1.0), eq(3.0))
+    a = builder.select(odd, cos_r, sin_r)
+    c = builder.select(odd, sin_r, cos_r)
+    sin_x = builder.select(builder.fcmp_ordered(">=", k, _f(2.0)), builder.fneg(a), a)
+    cos_x = builder.select(builder.or_(eq(1.0), eq(2.0)), builder.fneg(c), c)
+    return sin_x, cos_x
+
+
+@intrinsic
+def _sincos(typingctx, x):
+    if not isinstance(x, types.Float):
+        return None
+    sig = types.UniTuple(types.float64, 2)(types.float64)
+
+    def codegen(context, builder, signature, args):
+        return context.make_tuple(builder, signature.return_type, _sincos_ir(builder, args[0]))
+
+    return sig, codegen
+
+
 @njit(cache=True, inline="always")
 def sincos(x):
     """(sin x, cos x) without a call into libm: see the module's table."""
-    n = floor(x * _INV_PIO2 + 0.5)  # a float: no scalar conversion in a vectorised loop
-    r = ((x - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_2T  # x - n pi/2, |r| <= pi/4
-    z = r * r
-    sin_r = r + (z * r) * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
-    hz = 0.5 * z
-    w = 1.0 - hz
-    poly = z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-    cos_r = w + (((1.0 - w) - hz) + poly)  # fdlibm's compensated 1 - r^2/2
-    k = n - 4.0 * floor(0.25 * n)  # quadrant 0 .. 3
-    odd = (k == 1.0) | (k == 3.0)
-    a = cos_r if odd else sin_r
-    c = sin_r if odd else cos_r
-    sin_x = -a if k >= 2.0 else a
-    cos_x = -c if (k == 1.0) | (k == 2.0) else c
-    return sin_x, cos_x
+    return _sincos(x)
