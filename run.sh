@@ -21,9 +21,14 @@ shift || true
 case "$job" in
   test)
     .venv/bin/ruff check src tests benchmarks workflow
+    # Numba's cache filled once by a short run (a no-op when it is warm): in a fresh clone the
+    # workers and the tiny workflow's first jobs would otherwise compile the same kernels at once
+    warm=$(mktemp -d)
+    .venv/bin/python -m bearstudy simulate --duration 0.001 --settle 0 --no-progress --out "$warm/run.zarr" >/dev/null
+    rm -rf "$warm"
     # one worker per core, each test file on one worker (its module fixtures computed once); the
-    # workers share one run of the tiny workflow (tests/conftest.py)
-    .venv/bin/python -m pytest -n auto --dist loadfile "$@"
+    # workers share one run of the tiny workflow (tests/conftest.py); the slowest tests listed
+    .venv/bin/python -m pytest -n auto --dist loadfile --durations=25 "$@"
     ;;
   reproduce)
     PATH="$PWD/.venv/bin:$PATH" .venv/bin/snakemake -j"${JOBS:-2}" "$@"

@@ -57,7 +57,7 @@ CASES = (
 
 @njit(error_model="numpy")
 def _general(t, y, p, dydt):
-    K._rhs(t, y, p, dydt, True, True)
+    K._rhs(t, y, p, dydt, True, True, True)
 
 
 @njit

@@ -1,5 +1,6 @@
 """Issue 20's fixed rules (bearstudy.fit) on constructed inputs whose answer is known: the
 member levels and bands, the resolution by bands, and the reading chosen by fit."""
+import json
 import math
 
 import numpy as np
@@ -207,6 +208,26 @@ def test_gravity_deterioration_and_mass_decrease_bands():
     assert all(math.isnan(x) for x in R.gravity_deterioration({5.0: (1, 1, 1)}))
     d = R.mass_decrease({"table2 ptp 5": (100.0, 100.0, 100.0), "table2 ptp 15": (40.0, 30.0, 50.0)}, "m_out")
     assert d == pytest.approx((-60.0, -70.0, -50.0))
+
+
+def test_a_gravity_grid_without_1g_takes_1g_from_the_main_ensemble_at_its_own_setting():
+    """The config's gravity grid is [0.2, 5]: the 1 g level of Sect 4.1's deterioration is the main
+    ensemble's at the under-grid's setting (never the other setting's)."""
+    from bearstudy import report_ensemble as R
+
+    ens = _ensemble({"only_beta__rk4": 100.0, "only_beta__dop853": 150.0})
+    ens.attrs["case_params"] = json.dumps({c: {"gravity": 1} for c in ens.case.values})
+    under = _under({"only_beta": 1.0})
+    under = under.sel(case=[c for c in under.case.values if c != "only_beta__gravity1"])
+    span = (1.2, 2.5)
+    assert 1.0 not in R.gravity_levels(under, "only_beta", span, ens)  # the grid has no setting name
+    under = under.assign_coords(setting_name=("case", ["rk4"] * under.sizes["case"]))
+    levels = R.gravity_levels(under, "only_beta", span, ens)
+    assert levels[1.0][0] == pytest.approx(100.0, rel=0.05)  # rk4's 100, not dop853's 150
+    assert R.gravity_deterioration(levels)[0] == pytest.approx(200.0, rel=0.1)  # 100 -> 300 at 5 g
+    assert R.gravity_levels(under, "only_beta", span) == {5.0: levels[5.0]}  # no ensemble: no 1 g
+    ens.attrs["case_params"] = json.dumps({c: {"gravity": 2} for c in ens.case.values})
+    assert 1.0 not in R.gravity_levels(under, "only_beta", span, ens)  # its base is not at 1 g
 
 
 def test_fig4s_ensemble_bars_put_the_chosen_reading_first_with_its_readings():

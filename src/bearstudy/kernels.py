@@ -333,15 +333,16 @@ def lubricated_drag(j, y, p, Z, nq, P_i, P_o):
 
 
 @njit(cache=True, inline="always")
-def _roller(j, t, y, p, Z, nq, defect=True, extras=True):
+def _roller(j, t, y, p, Z, nq, defect=True, extras=True, damped=True):
     """Angle, its cosine and sine, and the forces on roller j (0-based), as a tuple in the order
     of interface.ROLLER_FORCES.
 
-    The two flags are constants of the caller (``_rhs``), so that code that ``p`` switches off
+    The three flags are constants of the caller (``_rhs``), so that code that ``p`` switches off
     is not compiled into the roller loop and the loop has no branch (issue 23): ``defect`` (a
-    local defect), ``extras`` (the cage body, the pocket clearance and the lubricated contacts);
-    with True the values in ``p`` decide, as always.  sin and cos of Eq 5's angle by
-    ``elementary.sincos`` (no libm call, within 2 ulp)."""
+    local defect), ``extras`` (the cage body, the pocket clearance and the lubricated contacts),
+    ``damped`` (the raceway contact damping: without it the compression rates and the damping's
+    square roots are not computed); with True the values in ``p`` decide, as always.  sin and cos
+    of Eq 5's angle by ``elementary.sincos`` (no libm call, within 2 ulp)."""
     base = 2.0 * math.pi * as_float(j) / as_float(Z)  # = 2 pi j / Z exactly as before
     w = y[Z + j]
     w_dot = y[nq + Z + j]
@@ -360,16 +361,20 @@ def _roller(j, t, y, p, Z, nq, defect=True, extras=True):
     # each less half the radial clearance P_d/2 (docs/model.md, clearance) and any defect
     gap_i = x_i * cb + y_i * sb - d - p[P_GAP] - drop_i
     gap_o = d - outer_rel * (x_o * cb + y_o * sb) - p[P_GAP] - drop_o
-    zeta = p[P_ZETA]
-    # compression rates d Gamma / dt, for the contact damping (unused where zeta = 0: the law
-    # selects the elastic force; computed all the same, so that the loop has no branch)
-    v_d = y[nq + 2 * Z + j]
-    vx_i, vy_i = y[nq + 3 * Z], y[nq + 3 * Z + 1]
-    vx_o, vy_o = y[nq + 3 * Z + 3], y[nq + 3 * Z + 4]
-    rate_i = vx_i * cb + vy_i * sb + (y_i * cb - x_i * sb) * w_dot - v_d
-    rate_o = v_d - outer_rel * (vx_o * cb + vy_o * sb + (y_o * cb - x_o * sb) * w_dot)
-    P_i = L.damped_hertz(p[P_KI], gap_i, rate_i, zeta, p[P_M])  # Eq 16, Eq 17
-    P_o = L.damped_hertz(p[P_KO], gap_o, rate_o, zeta, p[P_M])  # Eq 22, Eq 23
+    if damped:
+        zeta = p[P_ZETA]
+        # compression rates d Gamma / dt, for the contact damping (unused where zeta = 0: the law
+        # selects the elastic force; computed all the same, so that the loop has no branch)
+        v_d = y[nq + 2 * Z + j]
+        vx_i, vy_i = y[nq + 3 * Z], y[nq + 3 * Z + 1]
+        vx_o, vy_o = y[nq + 3 * Z + 3], y[nq + 3 * Z + 4]
+        rate_i = vx_i * cb + vy_i * sb + (y_i * cb - x_i * sb) * w_dot - v_d
+        rate_o = v_d - outer_rel * (vx_o * cb + vy_o * sb + (y_o * cb - x_o * sb) * w_dot)
+        P_i = L.damped_hertz(p[P_KI], gap_i, rate_i, zeta, p[P_M])  # Eq 16, Eq 17
+        P_o = L.damped_hertz(p[P_KO], gap_o, rate_o, zeta, p[P_M])  # Eq 22, Eq 23
+    else:  # zeta = 0: damped_hertz would select this very value (the same operations)
+        P_i = L.hertz(p[P_KI], gap_i)  # Eq 16, Eq 17
+        P_o = L.hertz(p[P_KO], gap_o)  # Eq 22, Eq 23
     # Eq 8, Eq 9, Eq 11, Eq 12: the angle measured from the roller's own pocket (or, as printed, absolute)
     rel = w - phi_c + p[P_POCKET_ABS] * base
     rel_rate = w_dot - y[nq + 3 * Z + 2]
@@ -440,7 +445,7 @@ def _rings(t, y, p, dydt, Z, nq, extras, sum_xi, sum_yi, sum_c, sum_xo, sum_yo, 
 
 
 @njit(cache=True, inline="always")
-def _rhs(t, y, p, dydt, defect, extras):
+def _rhs(t, y, p, dydt, defect, extras, damped):
     """Body of ``rhs``, with the flags of ``_roller`` as constants.
 
     The roller loop runs in passes of ``BLOCK`` rollers and writes each roller's accelerations and
@@ -482,7 +487,7 @@ def _rhs(t, y, p, dydt, defect, extras):
         n = min(BLOCK, Z - j0)
         for k in range(n):
             j = j0 + k
-            cb, sb, f = _roller(j, t, y, p, Z, nq, defect, extras)
+            cb, sb, f = _roller(j, t, y, p, Z, nq, defect, extras, damped)
             P_i, P_o, F_i, F_o, P_fc, P_rc, P_cr = f
             F_fc = mu_c * P_fc  # Eq 7
             F_rc = mu_c * P_rc  # Eq 10
@@ -540,12 +545,15 @@ def rhs(t, y, p, dydt):
 
     sin, cos and the Hertz power by ``elementary`` (no libm call); a plain bearing (no defect, no
     cage body, no pocket clearance, not lubricated: the paper, consistent and engineering
-    variants and the ablation) takes a roller loop that LLVM vectorises (issue 23,
+    variants and the ablation) takes a roller loop that LLVM vectorises, and an undamped one (the
+    paper's bearing) a loop without the damping's compression rates and square roots (issue 23,
     docs/reproduction.md "RHS cost")."""
-    if _is_plain(p):
-        _rhs(t, y, p, dydt, False, False)
-    else:
-        _rhs(t, y, p, dydt, True, True)
+    if not _is_plain(p):
+        _rhs(t, y, p, dydt, True, True, True)
+    elif p[P_ZETA] != 0.0:  # the engineering bearing: contact damping
+        _rhs(t, y, p, dydt, False, False, True)
+    else:  # the paper's bearing (paper, consistent, the ablation and the ensembles)
+        _rhs(t, y, p, dydt, False, False, False)
 
 
 @njit(cache=True)

@@ -43,7 +43,8 @@ def readings(studies: Mapping[str, xr.Dataset]) -> list[str]:
     rtab = CA.resolution_table(abl, res) if res is not None and res.sizes.get("case") else None
     verdict = CA.readings_verdict(table, rtab)
     setting = json.loads(str(abl.setting.values[0]))
-    out = [f"**Verdict.** {verdict['verdict']}\n"]
+    out = [f"**Round 2's verdict, from single runs** (one run per setting; where a level differs, the "
+           f"ensembles of 6.0 hold): {verdict['verdict']}\n"]
     out += _ablation(abl, table, setting)
     out += _mechanism(abl, table)
     out += _resolution(rtab)

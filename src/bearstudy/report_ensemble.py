@@ -62,15 +62,33 @@ def mass_decrease(levels: Mapping[str, Sequence[float]], field: str) -> tuple[fl
     return (math.nan,) * 3 if lo is None or hi is None else ratio_band(hi, lo)
 
 
-def gravity_levels(under: xr.Dataset | None, base: str, span: Sequence[float]) -> dict[float, tuple]:
-    """The gravity grid's PTP ax_o level bands under one holding case."""
+def gravity_levels(under: xr.Dataset | None, base: str, span: Sequence[float],
+                   ens: xr.Dataset | None = None) -> dict[float, tuple]:
+    """The gravity grid's PTP ax_o level bands under one holding case.  A grid without 1 g (the
+    config's [0.2, 5]) takes its 1 g level from the main ensemble (``ens``) at the grid's own
+    setting: the same operating point (the ensemble's base is at 1 g), solver and seed."""
     if under is None or "field" not in under.coords:
         return {}
     out = {}
     for c, b in zip(under.case.values, F._base_of(under), strict=True):
         if b == base and str(under.field.sel(case=c).values) == "gravity":
             out[float(under.value.sel(case=c))] = F.pooled_level(under, [str(c)], "ptp", "ax_o", span)
+    if out and not any(math.isclose(g, 1.0) for g in out) and ens is not None:
+        one = _one_g_labels(under, ens, base)
+        if one:
+            out[1.0] = F.pooled_level(ens, one, "ptp", "ax_o", span)
     return out
+
+
+def _one_g_labels(under: xr.Dataset, ens: xr.Dataset, base: str) -> list[str]:
+    """The main ensemble's cases of ``base`` at 1 g and at the under-grid's setting."""
+    if "setting_name" not in under.coords or "setting_name" not in ens.coords:
+        return []
+    params = json.loads(ens.attrs.get("case_params", "{}"))
+    names = {str(v) for v in under.setting_name.values}
+    return [c for c in F.case_labels(ens, base)
+            if str(ens.setting_name.sel(case=c).values) in names
+            and math.isclose(float(params.get(c, {}).get("gravity", math.nan)), 1.0)]
 
 
 def gravity_deterioration(levels: Mapping[float, Sequence[float]]) -> tuple[float, float, float]:
@@ -119,7 +137,7 @@ def section(studies: Mapping[str, xr.Dataset]) -> list[str]:
         return out + [f"No reading chosen by fit: {err}.\n"]
     out += _table(ens, under, inputs, rows, chosen, span)
     out.append(f"**The reading chosen by fit: `{chosen}`** ({inputs[chosen]['readings']}): {why}.\n")
-    out += _reproduced(inputs[chosen]["levels"], gravity_levels(under, chosen, span), chosen)
+    out += _reproduced(inputs[chosen]["levels"], gravity_levels(under, chosen, span, ens), chosen)
     out += _closing(ens, under, inputs, span)
     out.append("6.1-6.4 below are round 2's single runs per setting (the ablation, its resolution check "
                "and the studies under the case its count rule selects); where a level differs, the "
@@ -178,7 +196,7 @@ def _table(ens: xr.Dataset, under: xr.Dataset | None, inputs: Mapping[str, Any],
     row = {"paper's number": "Sect 4.1: largest PTP deterioration over 0.2-5 g [%] (not scored)",
            "paper": fmt(paper.GRAVITY_DETERIORATION["ptp"], 3)}
     for c in cases:
-        b = gravity_deterioration(gravity_levels(under, c, span))
+        b = gravity_deterioration(gravity_levels(under, c, span, ens))
         row[f"`{c}`"] = band_text(b) + (" (holds)" if holds(b, paper.GRAVITY_DETERIORATION["ptp"]) else "")
     table.append(row)
     by = {r["case"]: r for r in rows}
