@@ -34,7 +34,8 @@ def hertz(k, gap):
     Gamma^(10/9) by ``elementary.pow109`` (no libm ``pow``, so that the roller loop vectorises:
     ``kernels.rhs``; within 2 ulp of the exact power)."""
     g = gap if gap > 0.0 else 1.0  # any positive value: the result is 0 below
-    return k * pow109(g) if gap > 0.0 else 0.0
+    force = k * pow109(g)  # computed on both sides of the select: no branch in the roller loop
+    return force if gap > 0.0 else 0.0
 
 
 @njit(cache=True, inline="always")
