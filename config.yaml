@@ -239,9 +239,9 @@ ablation:
 # over the whole 2.5 s at two settings that both resolve the 37.2 kHz pocket mode and the
 # 124.6 kHz collective mode (numerical rate error <= 0.02 s-1); the levels, the resolution
 # verdict and the reading chosen by fit over `claim`; Tables 2-3 and the gravity grid under every
-# case (`under`), 4 members each at the dop853 setting.  Cost (measured per member on 20 ms runs,
-# scaled, docs/reproduction.md): about 2 CPU h for the 48 main members and 1.5 CPU h for the 132
-# members under, on this machine's current RHS.
+# case (`under`), 4 members each at the rk4 setting.  Cost, measured (docs/reproduction.md, "Issue
+# 20, measured"): 3885 s of wall for the 6 main jobs and 3022 s for the 21 under jobs on a 2-core
+# machine, about 115 min in all; `ensemble: null` in your own config leaves them out.
 ensemble:
   description: issue 20, the level of the Eq 5 regime as an ensemble, and the reading chosen by fit
   members: 8
