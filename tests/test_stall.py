@@ -109,18 +109,21 @@ def compiled(tmp_path_factory):
 
 
 # tiny steps: a budget that fits them (else the run is refused before it starts, issue 21)
-@pytest.mark.parametrize("extra", [[], ["--max-step", "1e-9", "--max-steps", "100000000000"]],
+@pytest.mark.parametrize("extra", [[], ["--max-step", "1e-9", "--max-steps", "10000000000000"]],
                          ids=["default", "tiny_steps"])
 def test_ctrl_c_stops_a_run_with_exit_130_and_writes_nothing(tmp_path, extra, compiled):
     out = tmp_path / "run.zarr"
-    proc = subprocess.Popen([sys.executable, "-c", _WATCHED_CLI, "simulate", "--duration", "100",
-                             "--settle", "0", "--no-progress", "--out", str(out), *extra],
+    # 1000 s at 2 kHz (the samples of 100 s at the default 20 kHz): an estimate far above the
+    # 60 s that gets the line, on a machine 10x faster than ours too (the RHS got 3x cheaper)
+    proc = subprocess.Popen([sys.executable, "-c", _WATCHED_CLI, "simulate", "--duration", "1000",
+                             "--sample-rate", "2000", "--settle", "0", "--no-progress", "--out", str(out),
+                             *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert proc.stdout.readline().strip() == "integrating"
         time.sleep(0.5)
         os.kill(proc.pid, signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=30)  # a 100 s run: stopped, not finished
+        stdout, stderr = proc.communicate(timeout=30)  # a 1000 s run: stopped, not finished
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -452,16 +452,12 @@ def _rhs(t, y, p, dydt, defect, extras, damped):
     its terms of the ring and cage sums into stack scratch; the sums are then taken in roller
     order (the order of one loop over the rollers, so no reassociation).  With ``defect`` and
     ``extras`` off the pass has no call and no branch, and LLVM vectorises it (AVX2: 4 rollers
-    per instruction)."""
+    per instruction); ``damped`` off leaves out the contact damping's terms."""
     Z = min(max(int(p[P_Z]), 0), 1 << 20)  # known >= 0: the indices need no wraparound test
     nq = int(p[P_NQ])
-    m = p[P_M]
-    r_r = p[P_RR]
-    r_m = p[P_RM]
-    mu_c = p[P_MUC]
-    g = p[P_G]
+    m, r_m, mu_c, g = p[P_M], p[P_RM], p[P_MUC], p[P_G]
     # reciprocals once per call: a multiplication in the roller loop instead of a division
-    spin_per_force = r_r / p[P_JR]
+    spin_per_force = p[P_RR] / p[P_JR]
     inv_mrm = 1.0 / (m * r_m)
     inv_m = 1.0 / m
     for i in range(nq):
