@@ -245,6 +245,30 @@ def test_ctrl_c_during_the_write(big_store, tmp_path, delay):
         assert "was written" in lines[0] and open_result(out).sizes["time"] == 20000
 
 
+def test_ctrl_c_after_the_write_says_the_result_is_in_place(store, tmp_path, capsys, monkeypatch):
+    """The window the subprocess test above hits only now and then (CI, stop 26): the signal comes
+    after write_result's deferral has ended, at the command's last bytecodes.  The line must then
+    say that the result is in place, not "nothing was written"."""
+    import bearstudy.cli as C
+
+    ds = open_result(store)
+    monkeypatch.setattr(sys.modules["bearstudy.simulate"], "simulate", lambda *a, **k: ds)
+    real = C._simulate
+
+    def late_ctrl_c(args):
+        real(args)
+        raise KeyboardInterrupt  # as Python's own handler raises it, at `return 0`
+
+    monkeypatch.setattr(C, "_simulate", late_ctrl_c)
+    out = tmp_path / "late.zarr"
+    rc, err = _cli(capsys, "simulate", "--no-progress", "--out", str(out))
+    assert rc == 130 and err == [f"bearstudy: interrupted (Ctrl-C) after {out} was written"]
+    assert open_result(out).sizes["time"] == ds.sizes["time"]
+    monkeypatch.setattr(C, "_simulate", lambda args: (_ for _ in ()).throw(KeyboardInterrupt))
+    rc, err = _cli(capsys, "simulate", "--no-progress", "--out", str(tmp_path / "never.zarr"))
+    assert rc == 130 and err == ["bearstudy: interrupted (Ctrl-C): nothing was written"]  # cleared
+
+
 # ------------------------------------------------------------------ 4. runs certain to fail
 @pytest.mark.parametrize("args, named", [
     (["--max-step", "1e-12"], "max_step = 1e-12 s"),

@@ -141,15 +141,10 @@ def _simulate(args: argparse.Namespace) -> int:
                        "nothing was written")
     for v in violations:
         print(f"bearstudy: warning: outside the model's validity ({v.bound}): {v.text}", file=sys.stderr)
-    write_result(ds, args.out)
-    try:
-        print(_headline(ds))
-        print(f"wrote {args.out} ({ds.attrs['n_accepted']} steps, {ds.attrs['n_rhs']} RHS calls, "
-              f"{ds.attrs['wall_time']:.2f} s)")
-    except KeyboardInterrupt:
-        from .io import Interrupted
-
-        raise Interrupted(f"interrupted (Ctrl-C) after {args.out} was written") from None
+    write_result(ds, args.out)  # a Ctrl-C from here on is reported as after the write (main)
+    print(_headline(ds))
+    print(f"wrote {args.out} ({ds.attrs['n_accepted']} steps, {ds.attrs['n_rhs']} RHS calls, "
+          f"{ds.attrs['wall_time']:.2f} s)")
     return 0
 
 
@@ -368,9 +363,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args, extra = parser.parse_known_args(argv)
     if extra and args.command != "modes":
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
-    from .io import ResultError, WriteError
+    from .io import WRITTEN, ResultError, WriteError
     from .simulate import SimulationError
 
+    WRITTEN.clear()  # the stores this command writes (a Ctrl-C after one is not "nothing written")
     try:
         return _run(args, extra)
     except WriteError as exc:
@@ -400,8 +396,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as exc:  # Ctrl-C: the run returns to Python every ~0.1 s (integrators.PAUSE_RHS)
         if args.debug:
             raise
-        print(f"bearstudy: {exc}" if str(exc) else "bearstudy: interrupted (Ctrl-C): nothing was written",
-              file=sys.stderr)
+        print(f"bearstudy: {_interrupted(exc, WRITTEN)}", file=sys.stderr)
         return 130
     except Exception as exc:  # a bug: still one line, the traceback with --debug
         if args.debug:
@@ -409,6 +404,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"bearstudy: internal error: {type(exc).__name__}: {_one_line(exc)} (run with --debug "
               "for the traceback, and please report it)", file=sys.stderr)
         return 1
+
+
+def _interrupted(exc: KeyboardInterrupt, written: list[Any]) -> str:
+    """The Ctrl-C line: the write's own message (io.Interrupted), else whether a store was put in
+    place before the signal came (it can come after write_result's deferral ended, at any
+    bytecode up to the exit)."""
+    if str(exc):
+        return str(exc)
+    if written:
+        return f"interrupted (Ctrl-C) after {', '.join(map(str, written))} was written"
+    return "interrupted (Ctrl-C): nothing was written"
 
 
 def _one_line(exc: BaseException) -> str:

@@ -325,6 +325,12 @@ def write_result(ds: xr.Dataset, path: str | os.PathLike) -> Path:
     return written
 
 
+WRITTEN: list[Path] = []
+"""The stores this process has put in place, appended inside the Ctrl-C deferral (before the
+handler is back), so that a Ctrl-C at any later moment is reported as coming after the write: the
+command line clears it when a command starts."""
+
+
 class Interrupted(KeyboardInterrupt):
     """Ctrl-C came while a result was written; the message says whether it was (the write is
     finished or undone, never left half-way)."""
@@ -395,6 +401,7 @@ def _write_result(ds: xr.Dataset, path: str | os.PathLike, caught: list[int]) ->
         else:
             os.replace(tmp, path)
         done = True
+        WRITTEN.append(path)
     except ResultError:
         raise
     except OSError as exc:
