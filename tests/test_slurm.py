@@ -1,5 +1,6 @@
 """The tiny workflow through profiles/slurm on a real SLURM: what each job asks for, every output,
-and the same arrays as a local -j2 run.
+and the same arrays as a local -j2 run (for a subset of the targets that has a job of every array
+rule: TARGETS).
 
 Runs wherever `sbatch` answers (CI brings up a single-node cluster with scripts/ci/slurm-up.sh);
 skipped with the reason elsewhere."""
@@ -105,11 +106,33 @@ def sbatch_calls(text: str) -> list[dict]:
     return calls
 
 
+#: what the SLURM run makes: a study of plain cases and its figure (simulate_case, aggregate_study,
+#: plot_figure), the ablation's checkpoint and both of its follow-ups, and both ensembles: a job of
+#: every array rule of the profile and of each kind of the others, in 31 of the tiny workflow's 88
+#: jobs (each SLURM job starts a Snakemake of its own: the whole workflow took 730 s of CI's 23 min)
+TARGETS = ("results/figures/fig6.png", "results/resolution.zarr", "results/under_reading.zarr",
+           "results/ensemble.zarr", "results/ensemble_under.zarr")
+STUDIES = ("gravity", "ablation", "resolution", "under_reading", "ensemble", "ensemble_under")
+
+
+def of_the_targets(names) -> set[str]:
+    """The paths (below results/) of the studies in STUDIES, and of fig6."""
+    def owner(name: str) -> str:  # the study or figure a path is of, by where it lies
+        parts = Path(name).parts
+        parts = parts[1:] if parts[0] == "results" else parts  # case_stores' keys start there
+        if parts[0] == "runs" or parts[:2] == ("logs", "simulate"):
+            return parts[1] if parts[0] == "runs" else parts[2]
+        if parts[0] == "logs":
+            return parts[-1].split(".")[0]  # logs/aggregate/<study>.log, logs/figures/<fig>.log
+        return parts[1 if parts[0] == "figures" else 0].split(".")[0]
+    return {n for n in names if owner(n) in (*STUDIES, "fig6")}
+
+
 @pytest.fixture(scope="module")
 def slurm_run(tmp_path_factory, tiny_run) -> tuple[Path, str]:
-    """The whole tiny workflow run through profiles/slurm; its directory and output."""
+    """TARGETS of the tiny workflow run through profiles/slurm; its directory and output."""
     work = copy_workflow(tmp_path_factory.mktemp("slurm"))
-    proc = snakemake(work, "--profile", str(PROFILE), *FAST, "--verbose", timeout=1500)
+    proc = snakemake(work, *TARGETS, "--profile", str(PROFILE), *FAST, "--verbose", timeout=1500)
     return work, proc.stdout + proc.stderr
 
 
@@ -124,11 +147,15 @@ def test_every_job_asks_for_what_it_uses(slurm_run, tiny_run):
 
     calls = sbatch_calls(log)
     cases = [c for c in calls if c["rule"] in case_rules]
-    n_cases = len(case_stores(tiny_run))
-    # the cases went as arrays, a few sbatch calls for all of them, one task per case
-    assert sum(c["tasks"] for c in cases) == n_cases and len(cases) < n_cases / 4
-    assert all(c["array"] for c in cases if c["tasks"] > 1) and any(c["tasks"] > 10 for c in cases)
-    assert {"simulate_ablation_case", "simulate_resolution_case"} <= {c["rule"] for c in cases}
+    n_cases = len(case_stores(slurm_run[0]))
+    assert n_cases == len(of_the_targets(case_stores(tiny_run))) > 20  # every case of the targets
+    # the cases went as arrays, one task per case, at most two sbatch calls a rule (the cases that
+    # are ready together go in one call): every array rule of the profile had cases here
+    assert sum(c["tasks"] for c in cases) == n_cases
+    assert {c["rule"] for c in cases} == set(case_rules)
+    assert all(sum(c["rule"] == rule for c in cases) <= 2 for rule in case_rules)
+    assert all(c["array"] for c in cases if c["tasks"] > 1) and any(c["tasks"] >= 6 for c in cases)
+    assert {"aggregate_study", "plot_figure"} <= {c["rule"] for c in calls}
     for c in calls:
         # one CPU, the memory of one case (an array adds the plugin's small payload fudge), its runtime
         assert c["cpus"] == prof["cores"] == 1 and c["minutes"] == runtime(c["rule"]), c
@@ -137,9 +164,9 @@ def test_every_job_asks_for_what_it_uses(slurm_run, tiny_run):
 
 def test_every_output_exists_with_the_arrays_of_a_local_run(slurm_run, tiny_run):
     work, _ = slurm_run
-    assert output_files(work) == output_files(tiny_run)
-    names = stores(tiny_run)
-    assert stores(work) == names and len(names) > 30
+    assert output_files(work) == of_the_targets(output_files(tiny_run))
+    names = stores(work)
+    assert names == sorted(of_the_targets(stores(tiny_run))) and len(names) > 25
     assert any(n.startswith("runs/resolution/") for n in names) and "resolution.zarr" in names
     for name in names:
         ours, local = (open_result(run / "results" / name) for run in (work, tiny_run))
