@@ -49,3 +49,33 @@ def test_sincos_within_two_ulp_and_sqrt_exact():
     assert _ulps(_run(x, 3), np.cos(ld)).max() <= 2.0
     y = np.abs(x)
     assert np.array_equal(_run(y, 4), np.sqrt(y))
+
+
+def test_the_plain_roller_loop_is_vectorised_with_fused_multiply_adds():
+    """The lever of issue 23 that a small edit loses without a test failing elsewhere (a branch
+    in a law, a libm call, an int/float conversion in the loop): the plain bearing's roller loop
+    compiles to packed float64 code, the polynomials of root9 and sincos to packed FMAs."""
+    import re
+
+    import pytest
+    from llvmlite import binding
+
+    from bearstudy import Params
+    from bearstudy import kernels as K
+
+    features = binding.get_host_cpu_features()
+    if not (features.get("avx2") and features.get("fma")):
+        pytest.skip("the host has no AVX2 and FMA: LLVM does not vectorise the loop the same way")
+
+    @njit(error_model="numpy")
+    def plain(t, y, p, dydt):  # the undamped plain loop of kernels.rhs, inlined here to be read
+        K._rhs(t, y, p, dydt, False, False, False)
+
+    p = Params().to_array()
+    y = np.zeros(2 * int(p[K.P_NQ]))
+    plain(0.0, y, p, np.empty_like(y))
+    ir = next(iter(plain.inspect_llvm().values()))
+    packed_fma = re.findall(r"call <(\d+) x double> @llvm\.fma\.v\d+f64", ir)
+    # root9's Horner steps (5) and Halley's denominator, sin's (6) and cos's (6) Horner steps,
+    # the reduction (3): per contact and angle, in the vector body
+    assert len(packed_fma) >= 2 * 6 + 6 + 6 + 3 and {int(n) for n in packed_fma} >= {4}

@@ -8,8 +8,12 @@ bit operations on the float64 representation, inline, so that the loop over the 
 to AVX2 code (4 rollers per instruction) without any vector math library (SVML is not needed).
 ``root9``, ``pow109`` and ``sincos`` are emitted as LLVM IR in place (Numba intrinsics built by
 ``_root9_ir`` and ``_sincos_ir``), not as Numba functions that Numba's front end inlines at each
-call: the same operations in the same order (bit for bit the same results as the Numba-Python
-form they replace, checked on 2e6 inputs each), and the RHS compiles in 0.7x the time.
+call: the RHS compiles in 0.7x the time.  Their Horner steps, the reduction's and Halley's
+denominator are fused multiply-adds (``llvm.fma``: one rounding, half the latency of a multiply
+and an add; the same bits on any machine, since the operation is IEEE's correctly rounded one).
+That took the RHS from 0.349 to 0.322 of the old kernel's cost (docs/reproduction.md, "RHS
+cost"); the accuracy is that of the unfused form (root9 and pow109 bit for bit on 2e5 inputs
+in their statistics, sin/cos max 1.40 ulp instead of 1.47).
 
 | function | what | accuracy (``tests/test_elementary.py``, against 80-bit long double) |
 |---|---|---|
@@ -135,11 +139,19 @@ def _i(v):
     return ir.Constant(_I64, v)
 
 
+def _fma(builder, a, b, c):
+    """a b + c, rounded once (``llvm.fma``: one vfmadd for 4 lanes; the same bits on every
+    machine, also one without FMA, where LLVM calls libm's correctly rounded ``fma``)."""
+    fn = builder.module.declare_intrinsic("llvm.fma", [_F64], ir.FunctionType(_F64, [_F64] * 3))
+    return builder.call(fn, [a, b, c])
+
+
 def _poly(builder, s, coefs):
-    """c0 + s (c1 + s (c2 + ...)), innermost first: the order of the nested Python expression."""
+    """c0 + s (c1 + s (c2 + ...)) by Horner's rule, innermost first, each step one fused
+    multiply-add (one rounding instead of two, and half the latency of a mul and an add)."""
     acc = _f(coefs[-1])
     for c in reversed(coefs[:-1]):
-        acc = builder.fadd(_f(c), builder.fmul(s, acc))
+        acc = _fma(builder, s, acc, _f(c))
     return acc
 
 
@@ -175,7 +187,7 @@ def _root9_ir(builder, x):
     y9 = builder.fmul(builder.fmul(y4, y4), y)
     # Halley's step for y^9 = u: y + y (u - y^9) / (5 y^9 + 4 u)
     num = builder.fmul(y, builder.fsub(u, y9))
-    den = builder.fadd(builder.fmul(_f(5.0), y9), builder.fmul(_f(4.0), u))
+    den = _fma(builder, _f(5.0), y9, builder.fmul(_f(4.0), u))
     y = builder.fadd(y, builder.fdiv(num, den))
     scale = builder.bitcast(builder.shl(builder.add(q, _i(_EXP_ONE)), _i(52)), _F64)  # 2^q, exactly
     root = builder.fmul(y, scale)
@@ -237,18 +249,19 @@ def _sincos_ir(builder, x):
     floor_fn = builder.module.declare_intrinsic("llvm.floor", [_F64])
     n = builder.call(floor_fn, [builder.fadd(builder.fmul(x, _f(_INV_PIO2)), _f(0.5))])
     # r = ((x - n PIO2_1) - n PIO2_2) - n PIO2_2T = x - n pi/2, |r| <= pi/4
-    r = builder.fsub(x, builder.fmul(n, _f(_PIO2_1)))
-    r = builder.fsub(r, builder.fmul(n, _f(_PIO2_2)))
-    r = builder.fsub(r, builder.fmul(n, _f(_PIO2_2T)))
+    minus_n = builder.fneg(n)
+    r = _fma(builder, minus_n, _f(_PIO2_1), x)  # n PIO2_1 is exact (33 bits): as x - n PIO2_1
+    r = _fma(builder, minus_n, _f(_PIO2_2), r)
+    r = _fma(builder, minus_n, _f(_PIO2_2T), r)
     z = builder.fmul(r, r)
     # sin r = r + (z r) (S1 + z (S2 + ...))
-    sin_r = builder.fadd(r, builder.fmul(builder.fmul(z, r),
-                                         _poly(builder, z, (_S1, _S2, _S3, _S4, _S5, _S6))))
+    sin_r = _fma(builder, builder.fmul(z, r), _poly(builder, z, (_S1, _S2, _S3, _S4, _S5, _S6)), r)
     # cos r = w + (((1 - w) - hz) + (z z) (C1 + z (C2 + ...))), hz = z / 2, w = 1 - hz
     hz = builder.fmul(_f(0.5), z)
     w = builder.fsub(_f(1.0), hz)
-    poly = builder.fmul(builder.fmul(z, z), _poly(builder, z, (_C1, _C2, _C3, _C4, _C5, _C6)))
-    cos_r = builder.fadd(w, builder.fadd(builder.fsub(builder.fsub(_f(1.0), w), hz), poly))
+    tail = builder.fsub(builder.fsub(_f(1.0), w), hz)
+    cos_r = builder.fadd(w, _fma(builder, builder.fmul(z, z),
+                                 _poly(builder, z, (_C1, _C2, _C3, _C4, _C5, _C6)), tail))
     # the quadrant k = n - 4 floor(n / 4) = 0 .. 3, by selects
     k = builder.fsub(n, builder.fmul(_f(4.0), builder.call(floor_fn, [builder.fmul(_f(0.25), n)])))
 
