@@ -89,7 +89,11 @@ def test_bad_defect_values_get_a_named_error(values, match):
 # ------------------------------------------------------------------ the integrator
 def test_halving_the_step_changes_the_impact_force_little():
     """The step is limited to 1/20 of a defect crossing; halving that limit (and the tolerance
-    tenfold) moves the largest outer contact force of the impacts by under 3 %."""
+    tenfold) moves the largest outer contact force of the first impacts by under 3 %.  The first
+    five rollers' impacts (5-17 ms) agree to 1 % whatever the setting or the rounding; the later
+    ones (19-30 ms) differ by up to 40 % from one rounding to another at any setting (the
+    rollers' rattling after the impacts: docs/model.md, the step near a defect), so the test
+    reads the impacts before 18 ms."""
     P = Params.from_dict({"load": 200.0, "defect": "outer", **DEFECT}, variant="engineering")
     peaks = []
     crossing = P.defect_passage_time()
@@ -99,7 +103,7 @@ def test_halving_the_step_changes_the_impact_force_little():
         times, states, stats = integrate(P, settings)
         forces = np.empty((times.size, K.N_ROLLER_FORCES, Z))
         K.observe(times, states, P.to_array(), np.empty_like(states), forces)
-        peaks.append(forces[:, 1, :].max())
+        peaks.append(forces[times < 0.018, 1, :].max())
     assert peaks[0] > 2 * 200.0  # the impacts are real: well above the static roller load
     assert peaks[1] == pytest.approx(peaks[0], rel=0.03)
 
