@@ -12,8 +12,8 @@ call: the RHS compiles in 0.7x the time.  Their Horner steps, the reduction's an
 denominator are fused multiply-adds (``llvm.fma``: one rounding, half the latency of a multiply
 and an add; the same bits on any machine, since the operation is IEEE's correctly rounded one).
 That took the RHS from 0.349 to 0.322 of the old kernel's cost (docs/reproduction.md, "RHS
-cost"); the accuracy is that of the unfused form (root9 and pow109 bit for bit on 2e5 inputs
-in their statistics, sin/cos max 1.40 ulp instead of 1.47).
+cost"); the accuracy is that of the unfused form (root9 and pow109: the same error statistics
+on 2e5 inputs; sin/cos: at most 1.40 ulp, where the unfused form had 1.47).
 
 | function | what | accuracy (``tests/test_elementary.py``, against 80-bit long double) |
 |---|---|---|
