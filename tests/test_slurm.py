@@ -110,13 +110,15 @@ def sbatch_calls(text: str) -> list[dict]:
 #: plot_figure), the ablation's checkpoint and both of its follow-ups, and both ensembles: a job of
 #: every array rule of the profile and of each kind of the others, in 31 of the tiny workflow's 88
 #: jobs (each SLURM job starts a Snakemake of its own: the whole workflow took 730 s of CI's 23 min)
-TARGETS = ("results/figures/fig6.png", "results/resolution.zarr", "results/under_reading.zarr",
+FIGURE = "fig6"  # of the gravity study
+TARGETS = (f"results/figures/{FIGURE}.png", "results/resolution.zarr", "results/under_reading.zarr",
            "results/ensemble.zarr", "results/ensemble_under.zarr")
+#: the studies those targets make: the figure's, the ablation that the follow-ups read, and each
 STUDIES = ("gravity", "ablation", "resolution", "under_reading", "ensemble", "ensemble_under")
 
 
 def of_the_targets(names) -> set[str]:
-    """The paths (below results/) of the studies in STUDIES, and of fig6."""
+    """The paths (below results/) of the studies in STUDIES, and of FIGURE."""
     def owner(name: str) -> str:  # the study or figure a path is of, by where it lies
         parts = Path(name).parts
         parts = parts[1:] if parts[0] == "results" else parts  # case_stores' keys start there
@@ -125,7 +127,7 @@ def of_the_targets(names) -> set[str]:
         if parts[0] == "logs":
             return parts[-1].split(".")[0]  # logs/aggregate/<study>.log, logs/figures/<fig>.log
         return parts[1 if parts[0] == "figures" else 0].split(".")[0]
-    return {n for n in names if owner(n) in (*STUDIES, "fig6")}
+    return {n for n in names if owner(n) in (*STUDIES, FIGURE)}
 
 
 @pytest.fixture(scope="module")
